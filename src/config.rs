@@ -1,0 +1,1 @@
+//! The TOML configuration: every field optional, the study's Table 1 as the default.

@@ -1,0 +1,214 @@
+//! The problem a backend solves: what to integrate, for how long, and what to record.
+//!
+//! One type, [`EnsembleProblem`], serves a single trajectory and ensembles of millions alike
+//! (a single trajectory is an ensemble of one). Every backend takes it and returns the same
+//! [`crate::backend::EnsembleSolution`], so CPU and GPU results can be compared by one test.
+
+use super::nodes::{check_steps, StiffnessNodes};
+use super::params::TrajectoryParams;
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// Floating-point precision of the integration.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum Precision {
+    /// 32-bit: the GPU default. The CPU f32 path mirrors the shader's arithmetic.
+    #[default]
+    F32,
+    /// 64-bit: the CPU reference; on the GPU only where the adapter offers `SHADER_F64`.
+    F64,
+}
+
+impl std::str::FromStr for Precision {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        match s {
+            "f32" => Ok(Precision::F32),
+            "f64" => Ok(Precision::F64),
+            _ => Err(Error::invalid("precision", s, "f32 or f64")),
+        }
+    }
+}
+
+impl std::fmt::Display for Precision {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Precision::F32 => "f32",
+            Precision::F64 => "f64",
+        })
+    }
+}
+
+/// How long to integrate and what to keep. Shared by all trajectories of an ensemble.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IntegrationSettings {
+    /// `S`: fixed RK4 steps per mesh period.
+    pub steps_per_period: u32,
+    /// Total mesh periods integrated, transient included.
+    pub periods: u32,
+    /// Mesh periods discarded before anything is recorded (Lyapunov sums included).
+    pub transient: u32,
+    /// How many of the last stroboscopic (Poincaré) points to keep, at most `periods - transient`.
+    pub poincare_points: u32,
+    /// Samples of `x` per mesh period kept for the spectrum (must divide `S`; 0 = no series).
+    pub series_samples_per_period: u32,
+    /// Mesh periods of series kept, the last ones of the run (at most `periods - transient`).
+    pub series_periods: u32,
+    /// Integrate the tangent equation beside the state for the largest Lyapunov exponent.
+    pub lyapunov: bool,
+    /// Arithmetic precision.
+    pub precision: Precision,
+    /// A trajectory with `|x|` or `|x'|` above this is marked diverged (dimensionless).
+    pub divergence_bound: f64,
+}
+
+impl Default for IntegrationSettings {
+    /// The `simulate` defaults: S = 128, 1000 periods of which 500 transient, 256 Poincaré
+    /// points, a 16-samples-per-period series over the last 256 periods, Lyapunov on, f64.
+    fn default() -> Self {
+        IntegrationSettings {
+            steps_per_period: 128,
+            periods: 1000,
+            transient: 500,
+            poincare_points: 256,
+            series_samples_per_period: 16,
+            series_periods: 256,
+            lyapunov: true,
+            precision: Precision::F64,
+            divergence_bound: 1e6,
+        }
+    }
+}
+
+impl IntegrationSettings {
+    /// Mesh periods after the transient.
+    pub fn recorded_periods(&self) -> u32 {
+        self.periods.saturating_sub(self.transient)
+    }
+
+    /// Number of series samples kept per trajectory.
+    pub fn series_len(&self) -> usize {
+        self.series_samples_per_period as usize * self.series_periods as usize
+    }
+
+    /// Check every field, naming it in the error.
+    pub fn validate(&self) -> Result<()> {
+        check_steps(self.steps_per_period)?;
+        if self.periods == 0 {
+            return Err(Error::invalid("periods", self.periods, ">= 1"));
+        }
+        if self.transient >= self.periods {
+            return Err(Error::invalid(
+                "transient",
+                self.transient,
+                format!("< periods ({})", self.periods),
+            ));
+        }
+        let rec = self.recorded_periods();
+        if self.poincare_points > rec {
+            return Err(Error::invalid(
+                "poincare_points",
+                self.poincare_points,
+                format!("<= periods - transient ({rec})"),
+            ));
+        }
+        if self.series_periods > rec {
+            return Err(Error::invalid(
+                "series_periods",
+                self.series_periods,
+                format!("<= periods - transient ({rec})"),
+            ));
+        }
+        if self.series_samples_per_period > 0
+            && self.steps_per_period % self.series_samples_per_period != 0
+        {
+            return Err(Error::invalid(
+                "series_samples_per_period",
+                self.series_samples_per_period,
+                format!("a divisor of steps_per_period ({})", self.steps_per_period),
+            ));
+        }
+        if !(self.divergence_bound.is_finite() && self.divergence_bound > 0.0) {
+            return Err(Error::invalid(
+                "divergence_bound",
+                self.divergence_bound,
+                "> 0 and finite",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// An ensemble (or a batch of one): shared settings, the stiffness of each wear state, and one
+/// [`TrajectoryParams`] per trajectory. The forcing phase `psi` is shared.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleProblem {
+    /// Integration length and recording.
+    pub settings: IntegrationSettings,
+    /// Phase `psi` of the internal excitation, rad.
+    pub psi_rad: f64,
+    /// Normalised stiffness of each wear state, tabulated at this problem's `S`.
+    pub stiffness: Vec<StiffnessNodes>,
+    /// The trajectories; `stiffness_index` points into `stiffness`.
+    pub trajectories: Vec<TrajectoryParams>,
+}
+
+impl EnsembleProblem {
+    /// A single trajectory.
+    pub fn single(
+        settings: IntegrationSettings,
+        psi_rad: f64,
+        stiffness: StiffnessNodes,
+        params: TrajectoryParams,
+    ) -> Self {
+        EnsembleProblem {
+            settings,
+            psi_rad,
+            stiffness: vec![stiffness],
+            trajectories: vec![TrajectoryParams {
+                stiffness_index: 0,
+                ..params
+            }],
+        }
+    }
+
+    /// Number of trajectories.
+    pub fn len(&self) -> usize {
+        self.trajectories.len()
+    }
+
+    /// True when there are no trajectories.
+    pub fn is_empty(&self) -> bool {
+        self.trajectories.is_empty()
+    }
+
+    /// Check settings, tables and every trajectory.
+    pub fn validate(&self) -> Result<()> {
+        self.settings.validate()?;
+        if !self.psi_rad.is_finite() {
+            return Err(Error::invalid("psi", self.psi_rad, "finite"));
+        }
+        if self.stiffness.is_empty() {
+            return Err(Error::invalid(
+                "stiffness",
+                0,
+                "at least one stiffness state",
+            ));
+        }
+        for (i, s) in self.stiffness.iter().enumerate() {
+            if s.steps_per_period != self.settings.steps_per_period
+                || s.kbar.len() != 2 * s.steps_per_period as usize
+            {
+                return Err(Error::Inconsistent(format!(
+                    "stiffness state {i} is tabulated for S = {} but the problem has S = {}",
+                    s.steps_per_period, self.settings.steps_per_period
+                )));
+            }
+        }
+        for t in &self.trajectories {
+            t.validate(self.stiffness.len())?;
+        }
+        Ok(())
+    }
+}

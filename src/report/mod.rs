@@ -1,0 +1,7 @@
+//! Reports people can look at: CSV, JSON and SVG plots, all written atomically.
+
+pub mod atomic;
+pub mod csv;
+pub mod plot;
+
+pub use atomic::{write_atomic, write_json_atomic, write_text_atomic};
