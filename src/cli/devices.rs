@@ -5,6 +5,9 @@
 pub struct Args {}
 
 /// Run `gearwear devices`.
-pub fn run(_args: Args, _g: &super::Global) -> anyhow::Result<()> {
-    anyhow::bail!("`gearwear devices` is not available in this build yet")
+pub fn run(_args: Args, g: &super::Global) -> anyhow::Result<()> {
+    anyhow::bail!(
+        "`gearwear devices` is not available in this build yet (config: {:?})",
+        g.config
+    )
 }

@@ -1,10 +1,12 @@
 //! The nondimensional gear dynamics: parameters, stiffness node tables, the problem type, the
 //! scalar RK4 reference step and the physical-to-nondimensional conversion.
 
+pub mod config;
 pub mod nodes;
 pub mod params;
 pub mod problem;
 
+pub use config::{DynamicsConfig, StiffnessRepresentation};
 pub use nodes::{forcing_nodes, StiffnessNodes};
 pub use params::TrajectoryParams;
 pub use problem::{EnsembleProblem, IntegrationSettings, Precision};
