@@ -9,6 +9,7 @@ mod devices;
 mod ensemble;
 mod geometry;
 mod merge;
+mod nondim;
 mod reproduce;
 mod simulate;
 mod stiffness;
@@ -44,6 +45,9 @@ pub enum Command {
     Ensemble(ensemble::Args),
     /// Merge the outputs of ensemble shards into one result.
     Merge(merge::Args),
+    /// Convert physical gear-pair data (speed, torque, backlash, damping) to the model's
+    /// nondimensional parameters, and print the derived omega_n, w_h, F_m, l, m_e.
+    Nondim(nondim::Args),
     /// List GPU adapters with their backend, type, f64 support and key limits.
     Devices(devices::Args),
 }
@@ -67,6 +71,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a, &g),
         Command::Ensemble(a) => ensemble::run(a, &g),
         Command::Merge(a) => merge::run(a, &g),
+        Command::Nondim(a) => nondim::run(a, &g),
         Command::Devices(a) => devices::run(a, &g),
     }
 }
