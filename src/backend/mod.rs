@@ -71,3 +71,6 @@ pub trait Backend {
     /// Integrate every trajectory of `problem`. `progress` is called now and then.
     fn solve(&self, problem: &EnsembleProblem, progress: Progress) -> Result<EnsembleSolution>;
 }
+
+pub mod cpu;
+pub use cpu::CpuBackend;

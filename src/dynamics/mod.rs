@@ -5,6 +5,7 @@ pub mod config;
 pub mod nodes;
 pub mod params;
 pub mod problem;
+pub mod rk4;
 
 pub use config::{DynamicsConfig, StiffnessRepresentation};
 pub use nodes::{forcing_nodes, StiffnessNodes};
