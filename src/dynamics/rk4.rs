@@ -24,9 +24,11 @@
 //! x2 = madd(H, v,  x);   v2 = madd(H, a1, v);   a2 = a(x2, v2, g1, k1)
 //! x3 = madd(H, v2, x);   v3 = madd(H, a2, v);   a3 = a(x3, v3, g1, k1)
 //! x4 = madd(h, v3, x);   v4 = madd(h, a3, v);   a4 = a(x4, v4, g2, k2)
-//! x' = madd(h/6, madd(2, v2 + v3, v) + v4, x)
-//! v' = madd(h/6, madd(2, a2 + a3, a1) + a4, v)
+//! x' = madd(h/6, ((v2 + v3) + (v2 + v3)) + v + v4, x)
+//! v' = madd(h/6, ((a2 + a3) + (a2 + a3)) + a1 + a4, v)
 //! ```
+//! (sums left to right; `(s + s) + t` equals `2 * s + t` and `fma(2, s, t)` exactly, since
+//! doubling is exact).
 //!
 //! The tangent `(dx, dv)` takes the same stages with the stage slope
 //! `s(x) = 1 if |x| > b else 0` (computed as `f(x) != 0`, identical for every non-NaN `x`):
@@ -42,20 +44,69 @@ use super::params::TrajectoryParams;
 use std::fmt::Debug;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+/// What one RK4 step computes in: a scalar ([`Real`]: f32, f64) or a pack of lanes of one
+/// (the blocked CPU path), every operation lane-wise, so a pack computes exactly what the
+/// scalar computes on each lane.
+pub trait Arith:
+    Copy + Add<Output = Self> + Sub<Output = Self> + Mul<Output = Self> + Neg<Output = Self>
+{
+    /// `a * b + c`: fused in f64, two roundings in f32 (see the module docs).
+    fn madd(a: Self, b: Self, c: Self) -> Self;
+    /// `if self > o { self } else { o }` (x86 `maxpd` semantics; WGSL `max` for non-NaN).
+    fn max_sel(self, o: Self) -> Self;
+    /// `if self < o { self } else { o }` (x86 `minpd` semantics; WGSL `min` for non-NaN).
+    fn min_sel(self, o: Self) -> Self;
+    /// `if self != 0 { a } else { 0 }` (a select, no multiply).
+    fn nonzero_select(self, a: Self) -> Self;
+    /// The constant 2.
+    fn two() -> Self;
+}
+
+macro_rules! scalar_arith {
+    ($t:ty, $madd:expr) => {
+        impl Arith for $t {
+            #[inline(always)]
+            fn madd(a: Self, b: Self, c: Self) -> Self {
+                $madd(a, b, c)
+            }
+            #[inline(always)]
+            fn max_sel(self, o: Self) -> Self {
+                if self > o {
+                    self
+                } else {
+                    o
+                }
+            }
+            #[inline(always)]
+            fn min_sel(self, o: Self) -> Self {
+                if self < o {
+                    self
+                } else {
+                    o
+                }
+            }
+            #[inline(always)]
+            fn nonzero_select(self, a: Self) -> Self {
+                if self != 0.0 {
+                    a
+                } else {
+                    0.0
+                }
+            }
+            #[inline(always)]
+            fn two() -> Self {
+                2.0
+            }
+        }
+    };
+}
+
+scalar_arith!(f32, |a: f32, b: f32, c: f32| a * b + c);
+scalar_arith!(f64, |a: f64, b: f64, c: f64| a.mul_add(b, c));
+
 /// The floating-point types the integrators run in (f32 and f64).
 pub trait Real:
-    Copy
-    + Send
-    + Sync
-    + 'static
-    + Debug
-    + PartialOrd
-    + PartialEq
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Neg<Output = Self>
+    Arith + Send + Sync + 'static + Debug + PartialOrd + PartialEq + Div<Output = Self>
 {
     /// 0.
     const ZERO: Self;
@@ -63,14 +114,12 @@ pub trait Real:
     const ONE: Self;
     /// 2.
     const TWO: Self;
-    /// True when [`Real::madd`] is fused (a single rounding).
+    /// True when [`Arith::madd`] is fused (a single rounding).
     const FUSED: bool;
     /// Round an f64 to this type (nearest).
     fn from_f64(v: f64) -> Self;
     /// Widen to f64 (exact).
     fn to_f64(self) -> f64;
-    /// `a * b + c`: fused in f64, two roundings in f32 (see the module docs).
-    fn madd(a: Self, b: Self, c: Self) -> Self;
     /// Square root (correctly rounded).
     fn sqrt(self) -> Self;
     /// Natural logarithm.
@@ -93,10 +142,6 @@ impl Real for f32 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
-    }
-    #[inline(always)]
-    fn madd(a: Self, b: Self, c: Self) -> Self {
-        a * b + c
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -128,10 +173,6 @@ impl Real for f64 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self
-    }
-    #[inline(always)]
-    fn madd(a: Self, b: Self, c: Self) -> Self {
-        a.mul_add(b, c)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -194,6 +235,8 @@ pub struct StepParams<R> {
     pub fh_w2: R,
     /// Half backlash `b >= 0`.
     pub backlash: R,
+    /// `-b` (exact), the lower edge of the dead zone.
+    pub neg_backlash: R,
 }
 
 impl<R: Real> StepParams<R> {
@@ -210,6 +253,7 @@ impl<R: Real> StepParams<R> {
             load: R::from_f64(p.load),
             fh_w2: R::from_f64(p.fh * p.omega * p.omega),
             backlash: R::from_f64(p.backlash),
+            neg_backlash: -R::from_f64(p.backlash),
         }
     }
 }
@@ -259,11 +303,14 @@ pub fn forcing_table<R: Real>(steps_per_period: u32, psi_rad: f64) -> Vec<R> {
 /// `minpd` instructions (`max(x, y) = if x > y { x } else { y }`), so the scalar and the
 /// vectorised code compile to the same operations. For `|x| <= b` the result is exactly +0.
 #[inline(always)]
-pub fn dead_zone<R: Real>(x: R, b: R) -> R {
-    let nb = -b;
-    let lo = if x > nb { x } else { nb };
-    let c = if lo < b { lo } else { b };
-    x - c
+pub fn dead_zone<R: Arith>(x: R, b: R) -> R {
+    dead_zone_edges(x, -b, b)
+}
+
+/// [`dead_zone`] with the edges given: `x - min(max(x, nb), b)`, `nb = -b`.
+#[inline(always)]
+fn dead_zone_edges<R: Arith>(x: R, nb: R, b: R) -> R {
+    x - x.max_sel(nb).min_sel(b)
 }
 
 /// `f'(x)`: 1 outside the backlash (`|x| > b`), 0 inside; computed as `f(x) != 0`, which is
@@ -280,43 +327,51 @@ pub fn dead_zone_slope<R: Real>(x: R, b: R) -> R {
 /// Right-hand side `x'' = g - 2 xi v - kbar f(x)` at one stage, `g = F_m + f_h w_h^2 cos`.
 /// Returns `(a, f(x))`.
 #[inline(always)]
-fn accel<R: Real>(x: R, v: R, g: R, k: R, nc2: R, b: R) -> (R, R) {
-    let f = dead_zone(x, b);
+fn accel<R: Arith>(x: R, v: R, g: R, k: R, nc2: R, nb: R, b: R) -> (R, R) {
+    let f = dead_zone_edges(x, nb, b);
     (R::madd(-k, f, R::madd(nc2, v, g)), f)
 }
 
 /// Tangent right-hand side at one stage: `dv' = -2 xi dv - kbar f'(x) dx`.
 #[inline(always)]
-fn tangent_accel<R: Real>(f: R, dx: R, dv: R, k: R, nc2: R) -> R {
-    let ks = if f != R::ZERO { k } else { R::ZERO };
+fn tangent_accel<R: Arith>(f: R, dx: R, dv: R, k: R, nc2: R) -> R {
+    let ks = f.nonzero_select(k);
     R::madd(-ks, dx, nc2 * dv)
 }
 
+/// `2 s + t`, computed as `(s + s) + t`: doubling is exact, so this equals both the unfused
+/// `2 * s + t` and the fused `fma(2, s, t)` bit for bit, and it runs on the adder.
 #[inline(always)]
-fn step_impl<R: Real, const TANGENT: bool>(
+fn twice_plus<R: Arith>(s: R, t: R) -> R {
+    (s + s) + t
+}
+
+#[inline(always)]
+fn step_impl<R: Arith, const TANGENT: bool>(
     s: &mut State<R>,
     p: &StepParams<R>,
     k: [R; 3],
     c: [R; 3],
 ) {
-    let (h, hh, h6, nc2, b) = (p.h, p.h_half, p.h_sixth, p.neg_two_xi, p.backlash);
+    let (h, hh, h6, nc2) = (p.h, p.h_half, p.h_sixth, p.neg_two_xi);
+    let (nb, b) = (p.neg_backlash, p.backlash);
     let g0 = R::madd(p.fh_w2, c[0], p.load);
     let g1 = R::madd(p.fh_w2, c[1], p.load);
     let g2 = R::madd(p.fh_w2, c[2], p.load);
     let (x, v) = (s.x, s.v);
 
-    let (a1, f1) = accel(x, v, g0, k[0], nc2, b);
+    let (a1, f1) = accel(x, v, g0, k[0], nc2, nb, b);
     let x2 = R::madd(hh, v, x);
     let v2 = R::madd(hh, a1, v);
-    let (a2, f2) = accel(x2, v2, g1, k[1], nc2, b);
+    let (a2, f2) = accel(x2, v2, g1, k[1], nc2, nb, b);
     let x3 = R::madd(hh, v2, x);
     let v3 = R::madd(hh, a2, v);
-    let (a3, f3) = accel(x3, v3, g1, k[1], nc2, b);
+    let (a3, f3) = accel(x3, v3, g1, k[1], nc2, nb, b);
     let x4 = R::madd(h, v3, x);
     let v4 = R::madd(h, a3, v);
-    let (a4, f4) = accel(x4, v4, g2, k[2], nc2, b);
-    let sx = R::madd(R::TWO, v2 + v3, v) + v4;
-    let sv = R::madd(R::TWO, a2 + a3, a1) + a4;
+    let (a4, f4) = accel(x4, v4, g2, k[2], nc2, nb, b);
+    let sx = twice_plus(v2 + v3, v) + v4;
+    let sv = twice_plus(a2 + a3, a1) + a4;
     s.x = R::madd(h6, sx, x);
     s.v = R::madd(h6, sv, v);
 
@@ -332,24 +387,25 @@ fn step_impl<R: Real, const TANGENT: bool>(
         let dx4 = R::madd(h, dv3, dx);
         let dv4 = R::madd(h, da3, dv);
         let da4 = tangent_accel(f4, dx4, dv4, k[2], nc2);
-        let sdx = R::madd(R::TWO, dv2 + dv3, dv) + dv4;
-        let sdv = R::madd(R::TWO, da2 + da3, da1) + da4;
+        let sdx = twice_plus(dv2 + dv3, dv) + dv4;
+        let sdv = twice_plus(da2 + da3, da1) + da4;
         s.dx = R::madd(h6, sdx, dx);
         s.dv = R::madd(h6, sdv, dv);
     }
 }
 
-/// One RK4 step of the state `(x, v)`; the tangent is left untouched.
+/// One RK4 step of the state `(x, v)`; the tangent is left untouched. `R` is f32, f64 or a
+/// pack of lanes (the blocked path), in which case the constants are splatted or per lane.
 /// `k` and `c` are `kbar` and the forcing cosine at nodes `2j, 2j + 1, 2j + 2` of step `j`.
-#[inline]
-pub fn step<R: Real>(state: &mut State<R>, p: &StepParams<R>, k: [R; 3], c: [R; 3]) {
+#[inline(always)]
+pub fn step<R: Arith>(state: &mut State<R>, p: &StepParams<R>, k: [R; 3], c: [R; 3]) {
     step_impl::<R, false>(state, p, k, c)
 }
 
 /// One RK4 step of the state and of the tangent `(dx, dv)` beside it (same stages; the
 /// state's arithmetic is identical to [`step`]).
-#[inline]
-pub fn step_tangent<R: Real>(state: &mut State<R>, p: &StepParams<R>, k: [R; 3], c: [R; 3]) {
+#[inline(always)]
+pub fn step_tangent<R: Arith>(state: &mut State<R>, p: &StepParams<R>, k: [R; 3], c: [R; 3]) {
     step_impl::<R, true>(state, p, k, c)
 }
 

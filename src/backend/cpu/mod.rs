@@ -15,7 +15,11 @@
 //! step (the reference), [`CpuPath::Blocked`] advances blocks of trajectories in lockstep so the
 //! vector units work on many lanes at once. In f64 the two agree bit for bit.
 
+mod blocked;
+mod pack;
 mod scalar;
+
+pub use blocked::SimdLevel;
 
 use super::{Backend, EnsembleSolution, Progress, TrajectoryStatus};
 use crate::dynamics::rk4::{forcing_table, NodeTable, Real};
@@ -39,6 +43,8 @@ pub struct CpuBackend {
     pub threads: Option<usize>,
     /// Scalar reference or blocked fast path.
     pub path: CpuPath,
+    /// Instruction set of the blocked path; `None` picks the widest this CPU offers.
+    pub simd: Option<SimdLevel>,
 }
 
 impl CpuBackend {
@@ -61,6 +67,16 @@ impl CpuBackend {
         self
     }
 
+    /// Compile-variant of the blocked path to use (mainly for benchmarks and tests).
+    pub fn with_simd(mut self, level: SimdLevel) -> Self {
+        self.simd = Some(level);
+        self
+    }
+
+    fn simd_level(&self) -> SimdLevel {
+        self.simd.unwrap_or_else(SimdLevel::detect)
+    }
+
     fn thread_count(&self) -> usize {
         self.threads.unwrap_or_else(rayon::current_num_threads)
     }
@@ -69,17 +85,31 @@ impl CpuBackend {
 impl Backend for CpuBackend {
     fn name(&self) -> String {
         let path = match self.path {
-            CpuPath::Blocked => "blocked",
-            CpuPath::Scalar => "scalar",
+            CpuPath::Blocked => {
+                format!("blocked x{}, {}", blocked::LANES, self.simd_level().name())
+            }
+            CpuPath::Scalar => "scalar".to_string(),
         };
         format!("cpu (rayon, {} threads, {path})", self.thread_count())
     }
 
     fn solve(&self, problem: &EnsembleProblem, progress: Progress) -> Result<EnsembleSolution> {
         problem.validate()?;
+        let level = self.simd_level();
+        if !level.is_supported() {
+            return Err(Error::invalid(
+                "simd",
+                level.name(),
+                format!(
+                    "an instruction set this CPU has (widest: {})",
+                    SimdLevel::detect().name()
+                ),
+            ));
+        }
+        let path = self.path;
         let run = || match problem.settings.precision {
-            Precision::F32 => solve_in::<f32>(self.path, problem, progress),
-            Precision::F64 => solve_in::<f64>(self.path, problem, progress),
+            Precision::F32 => solve_in::<f32>(path, level, problem, progress),
+            Precision::F64 => solve_in::<f64>(path, level, problem, progress),
         };
         match self.threads {
             None => Ok(run()),
@@ -157,12 +187,14 @@ impl TrajectoryRecord {
 
 fn solve_in<R: Real>(
     path: CpuPath,
+    level: SimdLevel,
     problem: &EnsembleProblem,
     progress: Progress,
 ) -> EnsembleSolution {
     let prep = Prepared::<R>::new(problem);
     let records = match path {
-        CpuPath::Scalar | CpuPath::Blocked => scalar::solve(&prep, &problem.trajectories, progress),
+        CpuPath::Scalar => scalar::solve(&prep, &problem.trajectories, progress),
+        CpuPath::Blocked => blocked::solve(&prep, &problem.trajectories, level, progress),
     };
     assemble(&problem.settings, records)
 }
