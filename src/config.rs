@@ -1,1 +1,459 @@
 //! The TOML configuration: every field optional, the study's Table 1 as the default.
+//!
+//! Sections: `[gear]` (with `[gear.driving]` and `[gear.driven]`), `[material]`, `[operating]`,
+//! `[stiffness]`, `[wear]` and `[dynamics]`. Unknown keys are rejected. User units at this edge
+//! (mm, GPa, rpm, N m); the physics converts to SI. The format is described in `docs/config.md`;
+//! `gearwear config` prints the full default with a comment per field, and that text parses back
+//! to [`Config::default`].
+
+use crate::dynamics::DynamicsConfig;
+use crate::error::{check_positive, check_range, Error, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The whole configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Gear pair geometry (study, Table 1).
+    pub gear: GearPairConfig,
+    /// Material of both gears.
+    pub material: MaterialConfig,
+    /// Operating point: torque and speed.
+    pub operating: OperatingConfig,
+    /// Numerical resolution of the mesh-stiffness computation.
+    pub stiffness: StiffnessConfig,
+    /// Archard wear model.
+    pub wear: WearConfig,
+    /// Nondimensional dynamics and integration settings.
+    pub dynamics: DynamicsConfig,
+}
+
+/// `[gear]`: the pair's common data and the two gears.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GearPairConfig {
+    /// Module, mm (study: 3.25).
+    pub module_mm: f64,
+    /// Standard (cutter) pressure angle, degrees (study: 20).
+    pub pressure_angle_deg: f64,
+    /// Face width, mm (study: 20).
+    pub face_width_mm: f64,
+    /// The driving gear (study: 32 teeth, x = -0.19).
+    pub driving: GearConfig,
+    /// The driven gear (study: 25 teeth, x = -0.14).
+    pub driven: GearConfig,
+}
+
+/// `[gear.driving]` / `[gear.driven]`: one gear.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GearConfig {
+    /// Number of teeth.
+    pub teeth: i64,
+    /// Profile shift coefficient `x` (dimensionless, in modules).
+    pub profile_shift: f64,
+    /// Addendum coefficient `ha*` (study: 1.35, the HCR long addendum).
+    pub addendum_coefficient: f64,
+    /// Dedendum coefficient `hf*` (study: not given; `ha* + 0.25`, the standard clearance).
+    pub dedendum_coefficient: f64,
+    /// Bore (shaft) radius, mm: the inner radius of the rim in Sainsot's fillet-foundation
+    /// formula (study: not given; about half the root radius).
+    pub bore_radius_mm: f64,
+}
+
+/// `[material]`: both gears are of the same steel.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MaterialConfig {
+    /// Young's modulus, GPa (study: 206).
+    pub youngs_modulus_gpa: f64,
+    /// Poisson's ratio (study: 0.3).
+    pub poisson_ratio: f64,
+}
+
+/// `[operating]`: the load and speed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OperatingConfig {
+    /// Torque on the driving gear, N m (study: 50; the study does not say on which gear).
+    pub torque_nm: f64,
+    /// Speed of the driven gear, rpm (study: 600).
+    pub driven_speed_rpm: f64,
+}
+
+/// `[stiffness]`: resolution of the mesh-stiffness computation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct StiffnessConfig {
+    /// Samples of the mesh stiffness per mesh period (contact positions per base pitch).
+    pub samples_per_period: usize,
+    /// Gauss-Legendre panels (8 nodes each) per segment of the tooth-profile integrals.
+    pub quadrature_panels: usize,
+}
+
+/// `[wear]`: Archard's law by single-point observation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WearConfig {
+    /// Archard dimensional wear coefficient `k_w`, m^2/N (wear depth = k_w x pressure x sliding
+    /// distance). Default: calibrated to the study's 1.26 % stiffness reduction at 1e7 cycles.
+    pub wear_coefficient_m2_per_n: f64,
+    /// Profile updates `K` over a wear run: the profile, load sharing and stiffness are
+    /// recomputed every `N / K` cycles.
+    pub steps: usize,
+    /// Cycles of a wear run when the command line gives none (load cycles of a driven-gear tooth,
+    /// i.e. revolutions of the driven gear).
+    pub cycles: f64,
+}
+
+/// The wear coefficient calibrated to the study's 1.26 % reduction of the mean mesh stiffness
+/// at 1e7 cycles with all other defaults (`gearwear wear --calibrate-reduction 1.26 --at 1e7`);
+/// a test recalibrates and checks it.
+pub const CALIBRATED_WEAR_COEFFICIENT_M2_PER_N: f64 = 4.0e-17;
+
+impl Default for GearPairConfig {
+    fn default() -> Self {
+        GearPairConfig {
+            module_mm: 3.25,
+            pressure_angle_deg: 20.0,
+            face_width_mm: 20.0,
+            driving: GearConfig {
+                teeth: 32,
+                profile_shift: -0.19,
+                bore_radius_mm: 23.0,
+                ..GearConfig::default()
+            },
+            driven: GearConfig {
+                teeth: 25,
+                profile_shift: -0.14,
+                bore_radius_mm: 17.5,
+                ..GearConfig::default()
+            },
+        }
+    }
+}
+
+impl Default for GearConfig {
+    fn default() -> Self {
+        GearConfig {
+            teeth: 32,
+            profile_shift: 0.0,
+            addendum_coefficient: 1.35,
+            dedendum_coefficient: 1.6,
+            bore_radius_mm: 23.0,
+        }
+    }
+}
+
+impl Default for MaterialConfig {
+    fn default() -> Self {
+        MaterialConfig {
+            youngs_modulus_gpa: 206.0,
+            poisson_ratio: 0.3,
+        }
+    }
+}
+
+impl Default for OperatingConfig {
+    fn default() -> Self {
+        OperatingConfig {
+            torque_nm: 50.0,
+            driven_speed_rpm: 600.0,
+        }
+    }
+}
+
+impl Default for StiffnessConfig {
+    fn default() -> Self {
+        StiffnessConfig {
+            samples_per_period: 512,
+            quadrature_panels: 4,
+        }
+    }
+}
+
+impl Default for WearConfig {
+    fn default() -> Self {
+        WearConfig {
+            wear_coefficient_m2_per_n: CALIBRATED_WEAR_COEFFICIENT_M2_PER_N,
+            steps: 50,
+            cycles: 1.0e7,
+        }
+    }
+}
+
+/// Smallest tooth count accepted.
+pub const MIN_TEETH: i64 = 8;
+/// Largest tooth count accepted.
+pub const MAX_TEETH: i64 = 1000;
+
+impl Config {
+    /// Load a configuration file; `None` gives the default (the study). Validated.
+    pub fn load(path: Option<&Path>) -> Result<Config> {
+        match path {
+            None => Ok(Config::default()),
+            Some(p) => {
+                let text = std::fs::read_to_string(p).map_err(|e| Error::io(p, e))?;
+                Self::parse(&text, p)
+            }
+        }
+    }
+
+    /// Parse and validate TOML text (missing fields take their defaults).
+    pub fn from_toml_str(text: &str) -> Result<Config> {
+        Self::parse(text, Path::new("<config>"))
+    }
+
+    fn parse(text: &str, path: &Path) -> Result<Config> {
+        let cfg: Config = toml::from_str(text).map_err(|e| Error::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().to_string(),
+        })?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Check every field's range (not the gear design; that is [`crate::gear::GearPair::new`]).
+    pub fn validate(&self) -> Result<()> {
+        let g = &self.gear;
+        check_range("gear.module_mm", g.module_mm, 0.05, 100.0)?;
+        check_range("gear.pressure_angle_deg", g.pressure_angle_deg, 10.0, 35.0)?;
+        check_range("gear.face_width_mm", g.face_width_mm, 0.1, 5000.0)?;
+        for (name, gc) in [("driving", &g.driving), ("driven", &g.driven)] {
+            let f = |k: &str| format!("gear.{name}.{k}");
+            if gc.teeth < MIN_TEETH || gc.teeth > MAX_TEETH {
+                return Err(Error::invalid(
+                    f("teeth"),
+                    gc.teeth,
+                    format!("integer in [{MIN_TEETH}, {MAX_TEETH}]"),
+                ));
+            }
+            check_range(&f("profile_shift"), gc.profile_shift, -1.5, 1.5)?;
+            check_range(
+                &f("addendum_coefficient"),
+                gc.addendum_coefficient,
+                0.5,
+                2.0,
+            )?;
+            check_range(
+                &f("dedendum_coefficient"),
+                gc.dedendum_coefficient,
+                gc.addendum_coefficient.min(2.5),
+                2.5,
+            )
+            .map_err(|_| {
+                Error::invalid(
+                    f("dedendum_coefficient"),
+                    gc.dedendum_coefficient,
+                    format!(
+                        "[addendum_coefficient = {}, 2.5] and finite",
+                        gc.addendum_coefficient
+                    ),
+                )
+            })?;
+            check_positive(&f("bore_radius_mm"), gc.bore_radius_mm)?;
+        }
+        let m = &self.material;
+        check_range(
+            "material.youngs_modulus_gpa",
+            m.youngs_modulus_gpa,
+            1.0,
+            2000.0,
+        )?;
+        if !(m.poisson_ratio.is_finite() && m.poisson_ratio > 0.0 && m.poisson_ratio < 0.5) {
+            return Err(Error::invalid(
+                "material.poisson_ratio",
+                m.poisson_ratio,
+                "(0, 0.5)",
+            ));
+        }
+        check_positive("operating.torque_nm", self.operating.torque_nm)?;
+        check_positive(
+            "operating.driven_speed_rpm",
+            self.operating.driven_speed_rpm,
+        )?;
+        let s = &self.stiffness;
+        if !(16..=16384).contains(&s.samples_per_period) {
+            return Err(Error::invalid(
+                "stiffness.samples_per_period",
+                s.samples_per_period,
+                "integer in [16, 16384]",
+            ));
+        }
+        if !(1..=64).contains(&s.quadrature_panels) {
+            return Err(Error::invalid(
+                "stiffness.quadrature_panels",
+                s.quadrature_panels,
+                "integer in [1, 64]",
+            ));
+        }
+        let w = &self.wear;
+        crate::error::check_non_negative(
+            "wear.wear_coefficient_m2_per_n",
+            w.wear_coefficient_m2_per_n,
+        )?;
+        if w.wear_coefficient_m2_per_n > 1e-10 {
+            return Err(Error::invalid(
+                "wear.wear_coefficient_m2_per_n",
+                w.wear_coefficient_m2_per_n,
+                "[0, 1e-10]",
+            ));
+        }
+        if !(1..=100_000).contains(&w.steps) {
+            return Err(Error::invalid(
+                "wear.steps",
+                w.steps,
+                "integer in [1, 100000]",
+            ));
+        }
+        check_range("wear.cycles", w.cycles, 0.0, 1e13)?;
+        Ok(())
+    }
+
+    /// The configuration as commented TOML: every field with its value and a comment (what
+    /// `gearwear config` prints). Parses back to `self`.
+    pub fn to_commented_toml(&self) -> String {
+        let g = &self.gear;
+        let d = &self.dynamics;
+        let num = |v: f64| toml_float(v);
+        let gear_block = |name: &str, gc: &GearConfig, what: &str| {
+            format!(
+                "[gear.{name}]\n\
+                 # {what}\n\
+                 # Number of teeth (integer, {MIN_TEETH}..{MAX_TEETH}).\n\
+                 teeth = {}\n\
+                 # Profile shift coefficient x (in modules, -1.5..1.5).\n\
+                 profile_shift = {}\n\
+                 # Addendum coefficient ha* (HCR teeth: > 1; study 1.35).\n\
+                 addendum_coefficient = {}\n\
+                 # Dedendum coefficient hf* (study: not given; ha* + 0.25 clearance).\n\
+                 dedendum_coefficient = {}\n\
+                 # Bore (shaft) radius, mm: inner rim radius for Sainsot's fillet foundation.\n\
+                 bore_radius_mm = {}\n\n",
+                gc.teeth,
+                num(gc.profile_shift),
+                num(gc.addendum_coefficient),
+                num(gc.dedendum_coefficient),
+                num(gc.bore_radius_mm),
+            )
+        };
+        let stiffness_repr = match d.stiffness {
+            crate::dynamics::StiffnessRepresentation::Fourier => "fourier",
+            crate::dynamics::StiffnessRepresentation::Exact => "exact",
+        };
+        let mut s = String::new();
+        s.push_str(
+            "# gearwear configuration. Every field is optional; the defaults are the study's\n\
+             # Table 1 (Dynamic Analysis of High Contact Ratio Spur Gears Considering Surface Wear).\n\n",
+        );
+        s.push_str(&format!(
+            "[gear]\n\
+             # Module, mm.\n\
+             module_mm = {}\n\
+             # Standard (cutter) pressure angle, degrees (10..35).\n\
+             pressure_angle_deg = {}\n\
+             # Face width, mm.\n\
+             face_width_mm = {}\n\n",
+            num(g.module_mm),
+            num(g.pressure_angle_deg),
+            num(g.face_width_mm)
+        ));
+        s.push_str(&gear_block("driving", &g.driving, "The driving gear."));
+        s.push_str(&gear_block("driven", &g.driven, "The driven gear."));
+        s.push_str(&format!(
+            "[material]\n\
+             # Young's modulus, GPa (both gears).\n\
+             youngs_modulus_gpa = {}\n\
+             # Poisson's ratio, (0, 0.5).\n\
+             poisson_ratio = {}\n\n",
+            num(self.material.youngs_modulus_gpa),
+            num(self.material.poisson_ratio)
+        ));
+        s.push_str(&format!(
+            "[operating]\n\
+             # Torque on the driving gear, N m.\n\
+             torque_nm = {}\n\
+             # Speed of the driven gear, rpm.\n\
+             driven_speed_rpm = {}\n\n",
+            num(self.operating.torque_nm),
+            num(self.operating.driven_speed_rpm)
+        ));
+        s.push_str(&format!(
+            "[stiffness]\n\
+             # Mesh-stiffness samples per mesh period (contact positions per base pitch), 16..16384.\n\
+             samples_per_period = {}\n\
+             # Gauss-Legendre panels (8 nodes each) per segment of the tooth integrals, 1..64.\n\
+             quadrature_panels = {}\n\n",
+            self.stiffness.samples_per_period, self.stiffness.quadrature_panels
+        ));
+        s.push_str(&format!(
+            "[wear]\n\
+             # Archard wear coefficient k_w, m^2/N (default: calibrated to the study's 1.26 %\n\
+             # stiffness reduction at 1e7 cycles).\n\
+             wear_coefficient_m2_per_n = {}\n\
+             # Profile updates over a wear run (profile, load sharing and stiffness recomputed\n\
+             # every N/steps cycles).\n\
+             steps = {}\n\
+             # Cycles of a wear run when the command line gives none (driven-gear revolutions).\n\
+             cycles = {}\n\n",
+            num(self.wear.wear_coefficient_m2_per_n),
+            self.wear.steps,
+            num(self.wear.cycles)
+        ));
+        s.push_str(&format!(
+            "[dynamics]\n\
+             # Mean load F_m (nondimensional; study: 0.04 light, 0.08 heavy).\n\
+             load = {}\n\
+             # Damping ratio xi.\n\
+             damping = {}\n\
+             # Excitation amplitude factor f_h.\n\
+             fh = {}\n\
+             # Mesh frequency ratio w_h = omega_h / omega_n.\n\
+             omega = {}\n\
+             # Half backlash b (in units of the reference length).\n\
+             backlash = {}\n\
+             # Excitation phase psi, rad.\n\
+             psi_rad = {}\n\
+             # Initial displacement x(0).\n\
+             x0 = {}\n\
+             # Initial velocity x'(0).\n\
+             v0 = {}\n\
+             # Fixed RK4 steps per mesh period S.\n\
+             steps_per_period = {}\n\
+             # Mesh periods integrated, transient included.\n\
+             periods = {}\n\
+             # Mesh periods discarded as transient.\n\
+             transient = {}\n\
+             # Stiffness the integrators use: \"fourier\" (truncated series) or \"exact\" (tabulated).\n\
+             stiffness = \"{}\"\n\
+             # Harmonics of the Fourier series when stiffness = \"fourier\".\n\
+             harmonics = {}\n",
+            num(d.load),
+            num(d.damping),
+            num(d.fh),
+            num(d.omega),
+            num(d.backlash),
+            num(d.psi_rad),
+            num(d.x0),
+            num(d.v0),
+            d.steps_per_period,
+            d.periods,
+            d.transient,
+            stiffness_repr,
+            d.harmonics
+        ));
+        s
+    }
+}
+
+/// A float as TOML text that reads back to the same value (always with a decimal point or an
+/// exponent, so it parses as a float).
+fn toml_float(v: f64) -> String {
+    let s = format!("{v:?}");
+    if s.contains('.') || s.contains('e') || s.contains("inf") || s.contains("NaN") {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}

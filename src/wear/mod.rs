@@ -1,1 +1,513 @@
-//! (being written)
+//! Archard wear of both tooth profiles by single-point observation (physics.md §4), the worn
+//! mesh stiffness, calibration of the wear coefficient, and a fast table over wear severity.
+//!
+//! A point of gear `i` at roll distance `rho_i` meets the mating flank once per revolution, at
+//! line-of-action position `s`. During that pass the Hertzian strip of half width `a` crosses it
+//! in the time `2a / u_i` (`u_i = omega_i rho_i` its rolling speed) while the surfaces slide at
+//! `|u1 - u2|`, so the sliding distance is `s_i = 2 a |u1 - u2| / u_i`; with the mean pressure
+//! `p = w / (2a)` (`w = F_pair / L`), Archard's law gives the depth per pass
+//! `dh_i = k_w p s_i = k_w w |u1 - u2| / u_i`: the half width cancels. The pair's load
+//! `F_pair` is its share of the normal force `T1 / r_b1` by the stiffnesses of the pairs in
+//! contact at that instant (equal deflection). `|u1 - u2| = (omega1 + omega2) |s - s_pitch|`
+//! vanishes at the pitch point: no wear there.
+//!
+//! **Cycles.** `N` counts load cycles of a driven-gear tooth (driven-gear revolutions, the
+//! speed the study gives); a driving-gear tooth meets `N z2 / z1` passes in the same time.
+//!
+//! **Severity.** Every depth increment is `k_w dN` times a function of the current profile, so
+//! the whole wear history, and the worn stiffness, depends on `k_w` and `N` only through the
+//! product `k_w N` (m^2/N), for a given number of profile updates `K`; the speed does not
+//! enter (the slide-to-roll ratio is geometric). [`severity`] is that product.
+
+use crate::config::Config;
+use crate::error::{check_non_negative, Error, Result};
+use crate::gear::GearPair;
+use crate::stiffness::{
+    mesh_curve, pair_stiffness_total, MeshCurve, NormalisedStiffness, ToothWear,
+};
+use serde::Serialize;
+
+/// Wear severity `k_w N` (m^2/N): the single number the wear state depends on.
+pub fn severity(wear_coefficient_m2_per_n: f64, cycles: f64) -> f64 {
+    wear_coefficient_m2_per_n * cycles
+}
+
+/// Wear depth of both profiles on the points of the path of contact.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct WearState {
+    /// Line-of-action positions of the nodes, ascending, m (the stiffness grid, the pitch point
+    /// and the end of contact).
+    pub positions_m: Vec<f64>,
+    /// Depth on the driving gear at the point it touches at each position, m.
+    pub driving_depth_m: Vec<f64>,
+    /// Depth on the driven gear at the point it touches at each position, m.
+    pub driven_depth_m: Vec<f64>,
+    /// Severity `k_w N` reached, m^2/N.
+    pub severity_m2_per_n: f64,
+}
+
+/// Where each extra node (not on the stiffness grid) sits.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Node {
+    Grid(usize),
+    Extra(f64),
+}
+
+/// One wear run on a gear pair: the profiles, advanced in severity with profile updates.
+#[derive(Debug, Clone)]
+pub struct WearRun {
+    pair: GearPair,
+    samples_per_period: usize,
+    panels: usize,
+    nodes: Vec<Node>,
+    state: WearState,
+    curve: MeshCurve,
+    reference_mean_n_per_m: f64,
+}
+
+impl WearRun {
+    /// Start an unworn run for the configured pair.
+    pub fn new(config: &Config) -> Result<WearRun> {
+        let pair = GearPair::new(config)?;
+        let m = config.stiffness.samples_per_period;
+        let panels = config.stiffness.quadrature_panels;
+        let curve = mesh_curve(&pair, m, panels, None);
+        let mut nodes: Vec<Node> = (0..curve.grid.positions_m.len()).map(Node::Grid).collect();
+        let sp = pair.pitch_point_position_m();
+        let pos = |n: &Node| match n {
+            Node::Grid(k) => curve.grid.positions_m[*k],
+            Node::Extra(s) => *s,
+        };
+        let ds = curve.grid.spacing_m;
+        if !curve
+            .grid
+            .positions_m
+            .iter()
+            .any(|&s| (s - sp).abs() < 1e-9 * ds)
+        {
+            nodes.push(Node::Extra(sp));
+        }
+        nodes.push(Node::Extra(pair.contact_length_m));
+        nodes.sort_by(|a, b| pos(a).total_cmp(&pos(b)));
+        let positions: Vec<f64> = nodes.iter().map(pos).collect();
+        let n = positions.len();
+        let reference = curve.mean_n_per_m();
+        Ok(WearRun {
+            pair,
+            samples_per_period: m,
+            panels,
+            nodes,
+            state: WearState {
+                positions_m: positions,
+                driving_depth_m: vec![0.0; n],
+                driven_depth_m: vec![0.0; n],
+                severity_m2_per_n: 0.0,
+            },
+            curve,
+            reference_mean_n_per_m: reference,
+        })
+    }
+
+    /// The gear pair.
+    pub fn pair(&self) -> &GearPair {
+        &self.pair
+    }
+
+    /// The current wear state.
+    pub fn state(&self) -> &WearState {
+        &self.state
+    }
+
+    /// The mesh curve of the current wear state.
+    pub fn curve(&self) -> &MeshCurve {
+        &self.curve
+    }
+
+    /// Unworn mean mesh stiffness `K_m0`, N/m.
+    pub fn reference_mean_n_per_m(&self) -> f64 {
+        self.reference_mean_n_per_m
+    }
+
+    /// The profiles of the current state as [`ToothWear`] `[driving, driven]`.
+    pub fn tooth_wear(&self) -> [ToothWear; 2] {
+        tooth_wear(&self.pair, &self.state)
+    }
+
+    /// Depth rates per unit severity (`d depth / d(k_w N)`, dimensionless m per m^2/N x N/m)
+    /// at every node for the current profile: `[driving, driven]`.
+    pub fn rates(&self) -> (Vec<f64>, Vec<f64>) {
+        let p = &self.pair;
+        let wear = self.tooth_wear();
+        let w = [&wear[0], &wear[1]];
+        let pb = p.base_pitch_m;
+        let g = p.contact_length_m;
+        let mut r1 = Vec::with_capacity(self.nodes.len());
+        let mut r2 = Vec::with_capacity(self.nodes.len());
+        for (node, &s) in self.nodes.iter().zip(&self.state.positions_m) {
+            let share = match *node {
+                Node::Grid(k) => self.curve.load_share(k),
+                Node::Extra(sx) => {
+                    let own = pair_stiffness_total(p, sx, Some(w), self.panels);
+                    let mut total = own;
+                    for j in 1..=p.max_pairs() + 1 {
+                        for sign in [-1.0, 1.0] {
+                            let so = sx + sign * j as f64 * pb;
+                            if so >= 0.0 && so < g {
+                                total += pair_stiffness_total(p, so, Some(w), self.panels);
+                            }
+                        }
+                    }
+                    own / total
+                }
+            };
+            let (a, b) = per_pass_depth(p, s, share);
+            r1.push(a * p.driven.teeth as f64 / p.driving.teeth as f64);
+            r2.push(b);
+        }
+        (r1, r2)
+    }
+
+    /// Advance the severity by `d_severity` (m^2/N) in one profile update (explicit: the rates
+    /// of the current profile, then the stiffness of the new one).
+    pub fn step(&mut self, d_severity: f64) {
+        if d_severity <= 0.0 {
+            return;
+        }
+        let (r1, r2) = self.rates();
+        for (d, r) in self.state.driving_depth_m.iter_mut().zip(&r1) {
+            *d += d_severity * r;
+        }
+        for (d, r) in self.state.driven_depth_m.iter_mut().zip(&r2) {
+            *d += d_severity * r;
+        }
+        self.state.severity_m2_per_n += d_severity;
+        let wear = self.tooth_wear();
+        self.curve = mesh_curve(
+            &self.pair,
+            self.samples_per_period,
+            self.panels,
+            Some([&wear[0], &wear[1]]),
+        );
+    }
+
+    /// Advance to severity `target` in steps of at most `max_step` (m^2/N).
+    pub fn advance_to(&mut self, target: f64, max_step: f64) {
+        let remaining = target - self.state.severity_m2_per_n;
+        if remaining <= 0.0 {
+            return;
+        }
+        let n = (remaining / max_step * (1.0 - 1e-12)).ceil().max(1.0) as usize;
+        let h = remaining / n as f64;
+        for _ in 0..n {
+            self.step(h);
+        }
+        self.state.severity_m2_per_n = target;
+    }
+
+    /// The normalised stiffness of the current state (normalised by the unworn mean).
+    pub fn normalised(&self) -> Result<NormalisedStiffness> {
+        NormalisedStiffness::from_samples(&self.curve.mesh_n_per_m, self.reference_mean_n_per_m)
+    }
+
+    /// Reduction of the mean mesh stiffness, percent.
+    pub fn reduction_percent(&self) -> f64 {
+        100.0 * (1.0 - self.curve.mean_n_per_m() / self.reference_mean_n_per_m)
+    }
+}
+
+/// Wear depth per unit `k_w` of one pass of each gear's point through line-of-action position
+/// `s` when the pair carries the fraction `share` of the normal force:
+/// `(w |u1 - u2| / u1, w |u1 - u2| / u2)` with `w = share F / L` (m^2/N x ... = m per m^2/N).
+/// Their ratio is `u2 / u1`, the inverse ratio of the surface (rolling) speeds.
+pub fn per_pass_depth(pair: &GearPair, s_m: f64, share: f64) -> (f64, f64) {
+    let w = share * pair.normal_force_n / pair.face_width_m;
+    let omega2 = pair.driven_speed_rad_s;
+    let omega1 = pair.driving_speed_rad_s();
+    let (rho1, rho2) = pair.rolls_at(s_m);
+    let sliding = (omega1 + omega2) * (s_m - pair.pitch_point_position_m()).abs();
+    let u1 = omega1 * rho1;
+    let u2 = omega2 * rho2;
+    (w * sliding / u1, w * sliding / u2)
+}
+
+/// The state's profiles as [`ToothWear`] `[driving, driven]`.
+pub fn tooth_wear(pair: &GearPair, state: &WearState) -> [ToothWear; 2] {
+    let sp = pair.pitch_point_position_m();
+    let (p1, p2) = pair.rolls_at(sp);
+    let r1: Vec<f64> = state
+        .positions_m
+        .iter()
+        .map(|&s| pair.rolls_at(s).0)
+        .collect();
+    let mut r2: Vec<f64> = state
+        .positions_m
+        .iter()
+        .map(|&s| pair.rolls_at(s).1)
+        .collect();
+    let mut d2 = state.driven_depth_m.clone();
+    r2.reverse();
+    d2.reverse();
+    [
+        ToothWear {
+            roll_m: r1,
+            depth_m: state.driving_depth_m.clone(),
+            start_roll_m: pair.driving.active_start_roll_m,
+            breaks_roll_m: vec![p1],
+        },
+        ToothWear {
+            roll_m: r2,
+            depth_m: d2,
+            start_roll_m: pair.driven.active_start_roll_m,
+            breaks_roll_m: vec![p2],
+        },
+    ]
+}
+
+/// Check a cycle count.
+pub fn check_cycles(field: &str, cycles: f64) -> Result<f64> {
+    check_non_negative(field, cycles)?;
+    if cycles > 1e13 {
+        return Err(Error::invalid(field, cycles, "[0, 1e13]"));
+    }
+    Ok(cycles)
+}
+
+/// The worn normalised stiffness after `cycles` at the configured wear coefficient (the exact
+/// path: `config.wear.steps` profile updates, every `cycles / steps`).
+pub fn worn(config: &Config, cycles: f64) -> Result<NormalisedStiffness> {
+    check_cycles("cycles", cycles)?;
+    worn_at_severity(
+        config,
+        severity(config.wear.wear_coefficient_m2_per_n, cycles),
+    )
+}
+
+/// The worn normalised stiffness at severity `k_w N` with `config.wear.steps` updates.
+pub fn worn_at_severity(config: &Config, severity_m2_per_n: f64) -> Result<NormalisedStiffness> {
+    let mut run = WearRun::new(config)?;
+    if severity_m2_per_n > 0.0 {
+        let k = config.wear.steps.max(1);
+        run.advance_to(severity_m2_per_n, severity_m2_per_n / k as f64);
+    }
+    run.normalised()
+}
+
+/// Reduction of the mean mesh stiffness (percent) at severity `k_w N`, `config.wear.steps`
+/// updates.
+pub fn reduction_at_severity(config: &Config, severity_m2_per_n: f64) -> Result<f64> {
+    Ok(worn_at_severity(config, severity_m2_per_n)?.reduction_percent)
+}
+
+/// Result of a calibration.
+#[derive(Debug, Clone, Copy, Serialize)]
+pub struct Calibration {
+    /// The wear coefficient found, m^2/N.
+    pub wear_coefficient_m2_per_n: f64,
+    /// The severity `k_w N` it gives at the target cycles, m^2/N.
+    pub severity_m2_per_n: f64,
+    /// The reduction reached, percent.
+    pub reduction_percent: f64,
+    /// Wear runs used.
+    pub iterations: usize,
+}
+
+/// Find the wear coefficient that reduces the mean mesh stiffness by `target_percent` after
+/// `cycles` (secant iteration on the severity, safeguarded by bisection; relative tolerance
+/// 1e-7 on the reduction).
+pub fn calibrate(config: &Config, target_percent: f64, cycles: f64) -> Result<Calibration> {
+    if !(target_percent.is_finite() && target_percent > 0.0 && target_percent < 50.0) {
+        return Err(Error::invalid(
+            "--calibrate-reduction",
+            target_percent,
+            "(0, 50) percent",
+        ));
+    }
+    check_cycles("--at", cycles)?;
+    if cycles <= 0.0 {
+        return Err(Error::invalid("--at", cycles, "> 0 cycles"));
+    }
+    let f = |s: f64| reduction_at_severity(config, s);
+    // Initial guess from the reference coefficient, then expand a bracket.
+    let mut s_a = 0.0;
+    let mut f_a = -target_percent;
+    let mut s_b = crate::config::CALIBRATED_WEAR_COEFFICIENT_M2_PER_N * cycles;
+    let mut f_b = f(s_b)? - target_percent;
+    let mut iterations = 1;
+    let mut grow = 0;
+    while f_b < 0.0 {
+        s_a = s_b;
+        f_a = f_b;
+        s_b *= (target_percent / (target_percent + f_b)).clamp(1.5, 16.0);
+        f_b = f(s_b)? - target_percent;
+        iterations += 1;
+        grow += 1;
+        if grow > 60 {
+            return Err(Error::Numerical(format!(
+                "calibration: a {target_percent} % reduction is not reached (severity {s_b:.3e})"
+            )));
+        }
+    }
+    // Now f_a < 0 <= f_b. Illinois-safeguarded secant (regula falsi).
+    let mut side = 0i32;
+    for _ in 0..100 {
+        let s = s_b - f_b * (s_b - s_a) / (f_b - f_a);
+        let s = if s > s_a.min(s_b) && s < s_a.max(s_b) {
+            s
+        } else {
+            0.5 * (s_a + s_b)
+        };
+        let fs = f(s)? - target_percent;
+        iterations += 1;
+        if fs.abs() <= 1e-7 * target_percent {
+            return Ok(Calibration {
+                wear_coefficient_m2_per_n: s / cycles,
+                severity_m2_per_n: s,
+                reduction_percent: fs + target_percent,
+                iterations,
+            });
+        }
+        if fs < 0.0 {
+            s_a = s;
+            f_a = fs;
+            if side == -1 {
+                f_b *= 0.5;
+            }
+            side = -1;
+        } else {
+            s_b = s;
+            f_b = fs;
+            if side == 1 {
+                f_a *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    Err(Error::Numerical(
+        "calibration did not converge in 100 iterations".into(),
+    ))
+}
+
+/// Fast path for Monte Carlo: normalised stiffness tabulated over wear severity `k_w N` and
+/// interpolated linearly (sample by sample) between levels.
+///
+/// Built from one wear run from 0 to `max_severity` with snapshots at `2 (levels - 1) + 1`
+/// equally spaced severities; the even snapshots are the table, the odd ones (midpoints)
+/// measure the interpolation error. The profile-update step is at most
+/// `max_severity / config.wear.steps`, no coarser than the exact path ([`worn`]) at the largest
+/// severity. [`WearStiffnessTable::max_error`] is the largest `|kbar|` difference found between
+/// the table and (a) the midpoint snapshots and (b) the exact path at the largest severity, so
+/// it covers both the interpolation and the different update steps.
+#[derive(Debug, Clone, Serialize)]
+pub struct WearStiffnessTable {
+    severities_m2_per_n: Vec<f64>,
+    states: Vec<NormalisedStiffness>,
+    max_error: f64,
+    max_severity: f64,
+}
+
+impl WearStiffnessTable {
+    /// Build the table with `levels >= 2` levels on `[0, max_severity]` (m^2/N).
+    pub fn build(config: &Config, max_severity: f64, levels: usize) -> Result<Self> {
+        check_non_negative("max_severity", max_severity)?;
+        if max_severity <= 0.0 {
+            return Err(Error::invalid("max_severity", max_severity, "> 0 m^2/N"));
+        }
+        if !(2..=4096).contains(&levels) {
+            return Err(Error::invalid("levels", levels, "integer in [2, 4096]"));
+        }
+        let half = 2 * (levels - 1);
+        let exact_step = max_severity / config.wear.steps.max(1) as f64;
+        let sub = ((max_severity / half as f64) / exact_step).ceil().max(1.0) as usize;
+        let h = max_severity / (half * sub) as f64;
+        let mut run = WearRun::new(config)?;
+        let mut snaps = vec![run.normalised()?];
+        for _ in 1..=half {
+            for _ in 0..sub {
+                run.step(h);
+            }
+            snaps.push(run.normalised()?);
+        }
+        let severities: Vec<f64> = (0..levels)
+            .map(|i| max_severity * i as f64 / (levels - 1) as f64)
+            .collect();
+        let states: Vec<NormalisedStiffness> = snaps.iter().step_by(2).cloned().collect();
+        let mut table = WearStiffnessTable {
+            severities_m2_per_n: severities,
+            states,
+            max_error: 0.0,
+            max_severity,
+        };
+        let mut err: f64 = 0.0;
+        for (j, mid) in snaps.iter().enumerate().skip(1).step_by(2) {
+            let s = max_severity * j as f64 / half as f64;
+            let t = table.at(s)?;
+            err = err.max(max_abs_diff(&t.kbar_samples, &mid.kbar_samples));
+        }
+        let exact = worn_at_severity(config, max_severity)?;
+        err = err.max(max_abs_diff(
+            &table.states[levels - 1].kbar_samples,
+            &exact.kbar_samples,
+        ));
+        table.max_error = err;
+        Ok(table)
+    }
+
+    /// The normalised stiffness at `severity` (m^2/N), linearly interpolated between levels;
+    /// an error outside `[0, max_severity]`.
+    pub fn at(&self, severity: f64) -> Result<NormalisedStiffness> {
+        if !(severity.is_finite()
+            && severity >= 0.0
+            && severity <= self.max_severity * (1.0 + 1e-12))
+        {
+            return Err(Error::invalid(
+                "wear severity (k_w N)",
+                severity,
+                format!("[0, {:e}] m^2/N (the table's range)", self.max_severity),
+            ));
+        }
+        let n = self.states.len();
+        let x = (severity / self.max_severity * (n - 1) as f64).clamp(0.0, (n - 1) as f64);
+        let i = (x.floor() as usize).min(n - 2);
+        let t = x - i as f64;
+        let (a, b) = (&self.states[i], &self.states[i + 1]);
+        Ok(NormalisedStiffness {
+            kbar_samples: a
+                .kbar_samples
+                .iter()
+                .zip(&b.kbar_samples)
+                .map(|(u, v)| u + t * (v - u))
+                .collect(),
+            reference_mean_n_per_m: a.reference_mean_n_per_m,
+            reduction_percent: a.reduction_percent
+                + t * (b.reduction_percent - a.reduction_percent),
+        })
+    }
+
+    /// The stated interpolation error: the largest `|kbar|` difference measured at build time
+    /// (see the type's documentation).
+    pub fn max_error(&self) -> f64 {
+        self.max_error
+    }
+
+    /// The largest severity the table covers, m^2/N.
+    pub fn max_severity(&self) -> f64 {
+        self.max_severity
+    }
+
+    /// The table's severity levels, m^2/N.
+    pub fn severities(&self) -> &[f64] {
+        &self.severities_m2_per_n
+    }
+
+    /// The stiffness at each level.
+    pub fn levels(&self) -> &[NormalisedStiffness] {
+        &self.states
+    }
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+}

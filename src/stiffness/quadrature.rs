@@ -1,0 +1,68 @@
+//! Composite Gauss-Legendre quadrature (8 nodes per panel), used for the tooth integrals.
+
+/// Nodes of the 8-point Gauss-Legendre rule on `[-1, 1]` (Abramowitz & Stegun, Table 25.4).
+pub const GL8_NODES: [f64; 8] = [
+    -0.960_289_856_497_536_2,
+    -0.796_666_477_413_626_7,
+    -0.525_532_409_916_329,
+    -0.183_434_642_495_649_8,
+    0.183_434_642_495_649_8,
+    0.525_532_409_916_329,
+    0.796_666_477_413_626_7,
+    0.960_289_856_497_536_2,
+];
+
+/// Weights of the 8-point Gauss-Legendre rule on `[-1, 1]`.
+pub const GL8_WEIGHTS: [f64; 8] = [
+    0.101_228_536_290_376_26,
+    0.222_381_034_453_374_5,
+    0.313_706_645_877_887_3,
+    0.362_683_783_378_362,
+    0.362_683_783_378_362,
+    0.313_706_645_877_887_3,
+    0.222_381_034_453_374_5,
+    0.101_228_536_290_376_26,
+];
+
+/// Integrate `f` over `[a, b]` split at the sorted `breaks` (those strictly inside) and then
+/// into `panels` equal panels per segment, each with the 8-point rule. `f` returns several
+/// integrands at once (`N` of them) so that shared work is done once per node.
+pub fn integrate<const N: usize>(
+    a: f64,
+    b: f64,
+    breaks: &[f64],
+    panels: usize,
+    mut f: impl FnMut(f64) -> [f64; N],
+) -> [f64; N] {
+    let mut out = [0.0; N];
+    let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
+    let mut cuts: Vec<f64> = Vec::with_capacity(breaks.len() + 2);
+    cuts.push(lo);
+    for &c in breaks {
+        if c > lo && c < hi {
+            cuts.push(c);
+        }
+    }
+    cuts.push(hi);
+    cuts.sort_by(|x, y| x.total_cmp(y));
+    let panels = panels.max(1);
+    for seg in cuts.windows(2) {
+        let (s0, s1) = (seg[0], seg[1]);
+        let w = (s1 - s0) / panels as f64;
+        for p in 0..panels {
+            let p0 = s0 + w * p as f64;
+            let half = 0.5 * w;
+            let mid = p0 + half;
+            for (x, wt) in GL8_NODES.iter().zip(GL8_WEIGHTS.iter()) {
+                let v = f(mid + half * x);
+                for k in 0..N {
+                    out[k] += wt * half * v[k];
+                }
+            }
+        }
+    }
+    for o in out.iter_mut() {
+        *o *= sign;
+    }
+    out
+}
