@@ -1,13 +1,180 @@
-//! `gearwear nondim` (being written).
+//! `gearwear nondim`: physical gear-pair data to the model's nondimensional parameters.
 
-/// Flags of `gearwear nondim`.
+use super::Global;
+use gearwear::config::Config;
+use gearwear::dynamics::nondim::{
+    from_gear_pair, InertiaModel, NondimOptions, ReferenceLength, STEEL_DENSITY_KG_PER_M3,
+};
+use gearwear::error::{check_non_negative, check_positive, check_range};
+use gearwear::gear::GearPair;
+
+/// Flags of `gearwear nondim`. The gear pair, torque (on the driving gear) and driven speed
+/// come from the configuration (`--config`; default the study's Table 1), overridable here.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Total backlash along the line of action, um (the dead zone is +- half of it).
+    #[arg(long, value_name = "UM")]
+    pub backlash_um: f64,
+    /// Damping ratio xi.
+    #[arg(long, default_value_t = 0.05, value_name = "XI")]
+    pub damping: f64,
+    /// Reference length l, um. Default: half the backlash, so that b = 1.
+    #[arg(long, value_name = "UM")]
+    pub reference_length_um: Option<f64>,
+    /// Amplitude of the static transmission error, um (gives f_h = e_h / l).
+    #[arg(long, value_name = "UM")]
+    pub error_amplitude_um: Option<f64>,
+    /// Torque on the driving gear, N m (default: the configuration's `operating.torque_nm`).
+    #[arg(long, value_name = "NM")]
+    pub torque_nm: Option<f64>,
+    /// Driven-gear speed, rpm (default: the configuration's `operating.driven_speed_rpm`).
+    #[arg(long, value_name = "RPM")]
+    pub driven_speed_rpm: Option<f64>,
+    /// Density of both gears, kg/m^3 (the configuration has none; steel by default).
+    #[arg(long, default_value_t = STEEL_DENSITY_KG_PER_M3, value_name = "KG_M3")]
+    pub density_kg_m3: f64,
+    /// Body model for the inertias: `ring` (bore to pitch circle) or `disc` (solid, pitch radius).
+    #[arg(long, default_value_t = InertiaModel::Ring, value_name = "MODEL")]
+    pub inertia: InertiaModel,
+    /// Mean mesh stiffness K_m, N/m (default: computed for the unworn pair).
+    #[arg(long, value_name = "N_PER_M")]
+    pub mean_stiffness_n_per_m: Option<f64>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
 
 /// Run `gearwear nondim`.
-pub fn run(_args: Args, g: &super::Global) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "`gearwear nondim` is not available in this build yet (config: {:?})",
-        g.config
-    )
+pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
+    // Checked here so that errors name the flag and its units.
+    check_non_negative("--backlash-um", args.backlash_um)?;
+    check_range("--damping", args.damping, 0.0, 10.0)?;
+    check_positive("--density-kg-m3", args.density_kg_m3)?;
+    if let Some(l) = args.reference_length_um {
+        check_positive("--reference-length-um", l)?;
+    }
+    if let Some(e) = args.error_amplitude_um {
+        check_non_negative("--error-amplitude-um", e)?;
+    }
+    if let Some(k) = args.mean_stiffness_n_per_m {
+        check_positive("--mean-stiffness-n-per-m", k)?;
+    }
+    if args.reference_length_um.is_none() && args.backlash_um == 0.0 {
+        anyhow::bail!("with --backlash-um 0 give a --reference-length-um (the default l is half the backlash)");
+    }
+    let mut config = Config::load(g.config.as_deref())?;
+    if let Some(t) = args.torque_nm {
+        config.operating.torque_nm = t;
+    }
+    if let Some(n) = args.driven_speed_rpm {
+        config.operating.driven_speed_rpm = n;
+    }
+    let pair = GearPair::new(&config)?;
+    let (k_m, k_source) = match args.mean_stiffness_n_per_m {
+        Some(k) => (k, "given"),
+        None => (
+            gearwear::stiffness::unworn(&config)?.reference_mean_n_per_m,
+            "potential-energy method, unworn",
+        ),
+    };
+    let um = 1e-6;
+    let options = NondimOptions {
+        backlash_m: args.backlash_um * um,
+        damping_ratio: args.damping,
+        reference: match args.reference_length_um {
+            None => ReferenceLength::HalfBacklash,
+            Some(l) => ReferenceLength::Metres(l * um),
+        },
+        error_amplitude_m: args.error_amplitude_um.map(|e| e * um),
+        density_kg_per_m3: args.density_kg_m3,
+        inertia: args.inertia,
+    };
+    let r = from_gear_pair(&pair, k_m, &options)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    let s = &r.system;
+    let n = &r.nondimensional;
+    println!("Physical to nondimensional (physics.md §5; Kahraman & Singh 1990)");
+    println!("Inputs");
+    println!(
+        "  torque on driving gear        {:.3} N m   driven speed {:.1} rpm",
+        config.operating.torque_nm, r.driven_speed_rpm
+    );
+    println!(
+        "  backlash (line of action)     {:.3} um (half: {:.3} um)",
+        args.backlash_um,
+        s.half_backlash_m / um
+    );
+    println!("  damping ratio xi              {}", args.damping);
+    println!(
+        "  bodies                        {} model, density {} kg/m^3{}",
+        options.inertia,
+        options.density_kg_per_m3,
+        if args.density_kg_m3 == STEEL_DENSITY_KG_PER_M3 {
+            " (steel, assumed: the configuration gives no density)"
+        } else {
+            ""
+        }
+    );
+    let mm = |v: f64| v * 1e3;
+    for (name, i) in [("driving", 0), ("driven", 1)] {
+        println!(
+            "  {name:<8} radii {:.3}..{:.3} mm  I = {:.4e} kg m^2  r_b = {:.3} mm",
+            mm(r.body_radii_m[i][0]),
+            mm(r.body_radii_m[i][1]),
+            r.inertia_kg_m2[i],
+            mm(r.base_radius_m[i])
+        );
+    }
+    println!("Lumped system on the line of action");
+    println!(
+        "  K_m  mean mesh stiffness      {:.4e} N/m ({k_source})",
+        s.mean_stiffness_n_per_m
+    );
+    println!(
+        "  m_e  equivalent mass          {:.5} kg  (I1 I2 / (I1 r_b2^2 + I2 r_b1^2))",
+        s.equivalent_mass_kg
+    );
+    println!(
+        "  F    normal force             {:.3} N  (T / r_b1)",
+        s.normal_force_n
+    );
+    println!(
+        "  omega_n = sqrt(K_m / m_e)     {:.2} rad/s ({:.2} Hz)",
+        n.omega_n_rad_s,
+        n.omega_n_rad_s / std::f64::consts::TAU
+    );
+    println!(
+        "  omega_h = z2 Omega2           {:.2} rad/s ({:.2} Hz)",
+        n.omega_h_rad_s, r.mesh_frequency_hz
+    );
+    println!(
+        "  c = 2 xi sqrt(K_m m_e)        {:.4} N s/m",
+        n.damping_n_s_per_m
+    );
+    println!(
+        "  static deflection F / K_m     {:.4} um",
+        n.static_deflection_m / um
+    );
+    println!("Nondimensional (tau = omega_n t, x = e / l)");
+    println!(
+        "  l    reference length         {:.4} um",
+        n.reference_length_m / um
+    );
+    println!("  w_h  = omega_h / omega_n      {:.6}", n.w_h);
+    println!("  F_m  = F / (K_m l)            {:.6}", n.load);
+    println!("  b    = b_phys / l             {:.6}", n.backlash);
+    println!("  xi                            {:.6}", n.damping);
+    match n.fh {
+        Some(fh) => println!("  f_h  = e_h / l                {fh:.6}"),
+        None => println!("  f_h  not computed (give --error-amplitude-um)"),
+    }
+    println!("  1 unit of tau                 {:.4e} s", n.time_unit_s);
+    println!(
+        "  w_h = 1 at a driven speed of  {:.1} rpm",
+        r.driven_speed_for_unit_w_h_rpm
+    );
+    Ok(())
 }

@@ -3,6 +3,7 @@
 
 pub mod config;
 pub mod nodes;
+pub mod nondim;
 pub mod params;
 pub mod problem;
 pub mod rk4;
