@@ -1,13 +1,19 @@
-//! CPU ensemble throughput on the workload: S = 128, a 10-harmonic stiffness series,
-//! 16384 trajectories with loads spread over [0.02, 0.10], 200 mesh periods; f64 and f32, with
-//! and without the Lyapunov tangent, blocked (per instruction set) and scalar.
-//! Criterion reports elements/s = trajectory-steps/s.
+//! CPU ensemble throughput on the workload: S = 128, the study pair's 10-harmonic
+//! stiffness series, 16384 trajectories with loads spread over [0.02, 0.10], 200 mesh periods;
+//! f64 and f32, with and without the Lyapunov tangent, blocked (per instruction set) and
+//! scalar. Criterion reports elements/s = trajectory-steps/s.
+//!
+//! The scalar reference runs the first 2048 of the trajectories (it is ~10x slower; the rate
+//! per trajectory-step is what is compared). The generic (baseline x86_64) build of the
+//! blocked path runs f32 only: without hardware FMA its f64 fused multiply-adds are library
+//! calls, ~50x slower.
 //!
 //! `cargo bench --bench cpu_ensemble -- --measurement-time 5` (filter with a name substring).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use gearwear::backend::cpu::{CpuBackend, SimdLevel};
 use gearwear::backend::Backend;
+use gearwear::config::Config;
 use gearwear::dynamics::{
     EnsembleProblem, IntegrationSettings, Precision, StiffnessNodes, TrajectoryParams,
 };
@@ -17,26 +23,11 @@ const S: u32 = 128;
 const TRAJECTORIES: usize = 16384;
 const PERIODS: u32 = 200;
 
-/// A high-contact-ratio-like stiffness: three pairs in contact over 30 % of the mesh period,
-/// two over the rest, a 30 % jump between them, mean 1; its first 10 Fourier harmonics
-/// (a rectangular wave of duty 0.3 and amplitude 0.3: `cos_i = A sin(2 pi i d) / (pi i)`,
-/// `sin_i = A (1 - cos(2 pi i d)) / (pi i)`).
+/// The study pair's unworn mesh stiffness (potential-energy method), its first 10 harmonics.
 fn hcr_series() -> FourierSeries {
-    let (amp, duty) = (0.3_f64, 0.3_f64);
-    let h = 10;
-    let arg = |i: usize| std::f64::consts::TAU * i as f64 * duty;
-    let den = |i: usize| std::f64::consts::PI * i as f64;
-    FourierSeries {
-        harmonics: h,
-        a0: 1.0,
-        cos: (1..=h).map(|i| amp * arg(i).sin() / den(i)).collect(),
-        sin: (1..=h)
-            .map(|i| amp * (1.0 - arg(i).cos()) / den(i))
-            .collect(),
-        rms_error: 0.0,
-        max_error: 0.0,
-        mean_n_per_m: None,
-    }
+    gearwear::stiffness::unworn(&Config::default())
+        .expect("the default pair is valid")
+        .fourier(10)
 }
 
 fn problem(precision: Precision, lyapunov: bool) -> EnsembleProblem {
@@ -69,9 +60,6 @@ fn problem(precision: Precision, lyapunov: bool) -> EnsembleProblem {
 fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("cpu_ensemble");
     g.sample_size(10);
-    g.throughput(Throughput::Elements(
-        TRAJECTORIES as u64 * PERIODS as u64 * S as u64,
-    ));
     let mut backends = vec![];
     for level in [SimdLevel::Avx512, SimdLevel::Avx2, SimdLevel::Generic] {
         if level.is_supported() {
@@ -84,14 +72,23 @@ fn bench(c: &mut Criterion) {
     backends.push(("scalar".to_string(), CpuBackend::scalar()));
     for precision in [Precision::F64, Precision::F32] {
         for lyapunov in [false, true] {
-            let p = problem(precision, lyapunov);
+            let full = problem(precision, lyapunov);
+            let mut part = full.clone();
+            part.trajectories.truncate(2048);
             for (name, be) in &backends {
+                if name == "blocked-generic" && precision == Precision::F64 {
+                    continue;
+                }
+                let p = if name == "scalar" { &part } else { &full };
+                g.throughput(Throughput::Elements(
+                    p.len() as u64 * PERIODS as u64 * S as u64,
+                ));
                 let id = BenchmarkId::new(
                     format!("{name}/{precision}"),
                     if lyapunov { "lyapunov" } else { "plain" },
                 );
                 g.bench_function(id, |b| {
-                    b.iter(|| be.solve(&p, &|_| {}).expect("valid problem"))
+                    b.iter(|| be.solve(p, &|_| {}).expect("valid problem"))
                 });
             }
         }

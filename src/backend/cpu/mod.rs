@@ -193,7 +193,7 @@ fn solve_in<R: Real>(
 ) -> EnsembleSolution {
     let prep = Prepared::<R>::new(problem);
     let records = match path {
-        CpuPath::Scalar => scalar::solve(&prep, &problem.trajectories, progress),
+        CpuPath::Scalar => scalar::solve(&prep, &problem.trajectories, level, progress),
         CpuPath::Blocked => blocked::solve(&prep, &problem.trajectories, level, progress),
     };
     assemble(&problem.settings, records)

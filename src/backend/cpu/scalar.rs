@@ -1,6 +1,7 @@
 //! The scalar reference path: one trajectory at a time through [`rk4::step`] /
 //! [`rk4::step_tangent`], rayon over trajectories.
 
+use super::blocked::SimdLevel;
 use super::{Prepared, TrajectoryRecord};
 use crate::backend::Progress;
 use crate::dynamics::rk4::{self, Real, State, StepParams};
@@ -8,10 +9,13 @@ use crate::dynamics::TrajectoryParams;
 use rayon::prelude::*;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// Integrate every trajectory, results in the input order.
+/// Integrate every trajectory, results in the input order. `level` picks the instruction set
+/// the loop is compiled for (so that f64's `mul_add` is the FMA instruction, not a library
+/// call); the arithmetic, and so every result, is the same at every level.
 pub(crate) fn solve<R: Real>(
     prep: &Prepared<R>,
     trajectories: &[TrajectoryParams],
+    level: SimdLevel,
     progress: Progress,
 ) -> Vec<TrajectoryRecord> {
     let done = AtomicU64::new(0);
@@ -19,7 +23,13 @@ pub(crate) fn solve<R: Real>(
     trajectories
         .par_iter()
         .map(|t| {
-            let r = integrate(prep, t);
+            let r = match level {
+                #[cfg(target_arch = "x86_64")]
+                // SAFETY: the caller checked that the CPU supports `level` (avx2 and fma are
+                // part of both x86 levels).
+                SimdLevel::Avx512 | SimdLevel::Avx2 => unsafe { integrate_fma(prep, t) },
+                _ => integrate(prep, t),
+            };
             let total = done.fetch_add(periods, Ordering::Relaxed) + periods;
             progress(total);
             r
@@ -27,7 +37,14 @@ pub(crate) fn solve<R: Real>(
         .collect()
 }
 
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn integrate_fma<R: Real>(prep: &Prepared<R>, t: &TrajectoryParams) -> TrajectoryRecord {
+    integrate(prep, t)
+}
+
 /// Integrate one trajectory following the recording semantics (module docs of `cpu`).
+#[inline(always)]
 pub(crate) fn integrate<R: Real>(prep: &Prepared<R>, t: &TrajectoryParams) -> TrajectoryRecord {
     let set = prep.settings;
     let s = set.steps_per_period as usize;
