@@ -27,13 +27,18 @@ pub fn write_text_atomic(path: &Path, text: &str) -> Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
-/// Serialise `value` as pretty JSON and write it atomically. Non-finite floats are refused
-/// (serde_json writes them as `null`, which would hide a NaN).
+/// Serialise `value` as pretty JSON and write it atomically.
+///
+/// serde_json writes a NaN or infinite float as `null`, which would hide it; so gearwear's
+/// JSON files never contain `null` at all: absent optional fields are omitted
+/// (`#[serde(skip_serializing_if = "Option::is_none")]`) and a `null` anywhere is refused with
+/// its JSON path named.
 pub fn write_json_atomic<T: serde::Serialize>(path: &Path, value: &T) -> Result<()> {
     let v = serde_json::to_value(value).map_err(|e| Error::Numerical(e.to_string()))?;
-    if contains_null_number(&v) {
+    if let Some(at) = find_null(&v, String::new()) {
         return Err(Error::Numerical(format!(
-            "refusing to write {}: a number in it is not finite",
+            "refusing to write {}: `{at}` is null (a non-finite number, or an absent optional \
+             field that should be omitted with skip_serializing_if)",
             path.display()
         )));
     }
@@ -41,17 +46,24 @@ pub fn write_json_atomic<T: serde::Serialize>(path: &Path, value: &T) -> Result<
     write_text_atomic(path, &(text + "\n"))
 }
 
-fn contains_null_number(v: &serde_json::Value) -> bool {
-    // serde_json maps NaN/inf f64 to Null; we never write Null on purpose for numbers, so any
-    // Null inside arrays of numbers is suspicious. We check only arrays mixing numbers and nulls
-    // and objects' fields that are null where a sibling array holds numbers is too fragile;
-    // instead callers keep Option fields out with `skip_serializing_if`.
+/// The JSON path of the first `null` in `v`, if any.
+pub fn find_null(v: &serde_json::Value, here: String) -> Option<String> {
     match v {
-        serde_json::Value::Array(a) => {
-            let has_num = a.iter().any(|x| x.is_number());
-            (has_num && a.iter().any(|x| x.is_null())) || a.iter().any(contains_null_number)
-        }
-        serde_json::Value::Object(m) => m.values().any(contains_null_number),
-        _ => false,
+        serde_json::Value::Null => Some(if here.is_empty() { "$".into() } else { here }),
+        serde_json::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, x)| find_null(x, format!("{here}[{i}]"))),
+        serde_json::Value::Object(m) => m.iter().find_map(|(k, x)| {
+            find_null(
+                x,
+                if here.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{here}.{k}")
+                },
+            )
+        }),
+        _ => None,
     }
 }

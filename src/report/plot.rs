@@ -2,6 +2,7 @@
 //! plotters so that every analysis can end in a picture with a few lines.
 
 use crate::error::{Error, Result};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -12,6 +13,9 @@ pub enum Style {
     Line,
     /// Dots of the given radius in pixels.
     Points(u32),
+    /// Filled cells of the given width and height in data units, centred on each point
+    /// (regime maps over a 2-D grid).
+    Cells(f64, f64),
 }
 
 /// One named series of `(x, y)` points.
@@ -99,6 +103,18 @@ impl Plot {
         self
     }
 
+    /// Add a series of filled cells of size `dx` x `dy` (data units) centred on the points.
+    pub fn cells(mut self, label: &str, points: Vec<(f64, f64)>, dx: f64, dy: f64) -> Self {
+        let color = PALETTE[self.series.len() % PALETTE.len()];
+        self.series.push(Series {
+            label: label.into(),
+            points,
+            style: Style::Cells(dx, dy),
+            color,
+        });
+        self
+    }
+
     /// Use a logarithmic y axis.
     pub fn log_y(mut self) -> Self {
         self.log_y = true;
@@ -172,7 +188,6 @@ impl Plot {
             .margin(12)
             .x_label_area_size(45)
             .y_label_area_size(80);
-        let has_legend = self.series.iter().any(|s| !s.label.is_empty());
         if self.log_y {
             let mut chart = builder.build_cartesian_2d(x0..x1, (y0..y1).log_scale())?;
             chart
@@ -181,33 +196,7 @@ impl Plot {
                 .y_desc(&self.y_label)
                 .y_label_formatter(&|v| format!("{v:.1e}"))
                 .draw()?;
-            for s in &self.series {
-                let pts: Vec<(f64, f64)> = s
-                    .points
-                    .iter()
-                    .copied()
-                    .filter(|(x, y)| x.is_finite() && y.is_finite() && *y > 0.0)
-                    .collect();
-                let c = RGBColor(s.color.0, s.color.1, s.color.2);
-                let anno = match s.style {
-                    Style::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(1)))?,
-                    Style::Points(r) => {
-                        chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?
-                    }
-                };
-                if !s.label.is_empty() {
-                    anno.label(s.label.clone()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                    });
-                }
-            }
-            if has_legend {
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()?;
-            }
+            self.draw_series(&mut chart)
         } else {
             let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1)?;
             chart
@@ -215,33 +204,51 @@ impl Plot {
                 .x_desc(&self.x_label)
                 .y_desc(&self.y_label)
                 .draw()?;
-            for s in &self.series {
-                let pts: Vec<(f64, f64)> = s
-                    .points
-                    .iter()
-                    .copied()
-                    .filter(|(x, y)| x.is_finite() && y.is_finite())
-                    .collect();
-                let c = RGBColor(s.color.0, s.color.1, s.color.2);
-                let anno = match s.style {
-                    Style::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(1)))?,
-                    Style::Points(r) => {
-                        chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?
-                    }
-                };
-                if !s.label.is_empty() {
-                    anno.label(s.label.clone()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + 18, y)], c.stroke_width(2))
-                    });
+            self.draw_series(&mut chart)
+        }
+    }
+
+    fn draw_series<'a, DB, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<RangedCoordf64, Y>>,
+    ) -> std::result::Result<(), DrawingAreaErrorKind<DB::ErrorType>>
+    where
+        DB: DrawingBackend + 'a,
+        Y: Ranged<ValueType = f64>,
+    {
+        let log_y = self.log_y;
+        for s in &self.series {
+            let pts: Vec<(f64, f64)> = s
+                .points
+                .iter()
+                .copied()
+                .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log_y || *y > 0.0))
+                .collect();
+            let c = RGBColor(s.color.0, s.color.1, s.color.2);
+            let anno = match s.style {
+                Style::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(1)))?,
+                Style::Points(r) => {
+                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?
                 }
+                Style::Cells(dx, dy) => chart.draw_series(pts.into_iter().map(|(x, y)| {
+                    Rectangle::new(
+                        [(x - dx / 2.0, y - dy / 2.0), (x + dx / 2.0, y + dy / 2.0)],
+                        c.filled(),
+                    )
+                }))?,
+            };
+            if !s.label.is_empty() {
+                anno.label(s.label.clone()).legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 4), (x + 14, y + 4)], c.filled())
+                });
             }
-            if has_legend {
-                chart
-                    .configure_series_labels()
-                    .background_style(WHITE.mix(0.8))
-                    .border_style(BLACK)
-                    .draw()?;
-            }
+        }
+        if self.series.iter().any(|s| !s.label.is_empty()) {
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()?;
         }
         Ok(())
     }

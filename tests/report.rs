@@ -1,0 +1,72 @@
+//! The report writers: atomic files, CSV and JSON that refuse non-finite numbers, SVG plots.
+
+use gearwear::report::csv::{Cell, CsvTable};
+use gearwear::report::plot::Plot;
+use gearwear::report::{write_json_atomic, write_text_atomic};
+
+#[test]
+fn csv_refuses_non_finite_and_names_the_column() {
+    let mut t = CsvTable::new(&["phase", "k_n_per_m"]);
+    t.push_nums(&[0.0, 1.0e9]);
+    t.push(vec![Cell::Num(0.5), Cell::Num(f64::NAN)]);
+    let err = t.to_bytes().unwrap_err().to_string();
+    assert!(err.contains("k_n_per_m"), "{err}");
+}
+
+#[test]
+fn csv_round_trips_numbers_exactly() {
+    let mut t = CsvTable::new(&["a", "b", "label"]);
+    let v = 0.1 + 0.2;
+    t.push(vec![
+        Cell::Num(v),
+        Cell::Int(-3),
+        Cell::from("quasi-periodic"),
+    ]);
+    let text = String::from_utf8(t.to_bytes().unwrap()).unwrap();
+    let line = text.lines().nth(1).unwrap();
+    let first: f64 = line.split(',').next().unwrap().parse().unwrap();
+    assert_eq!(first, v);
+    assert!(line.ends_with("-3,quasi-periodic"));
+}
+
+#[test]
+fn json_refuses_nan_with_its_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("x.json");
+    let value = serde_json::json!({ "ok": 1.0, "cases": [{ "lyapunov": f64::NAN }] });
+    let err = write_json_atomic(&path, &value).unwrap_err().to_string();
+    assert!(err.contains("cases[0].lyapunov"), "{err}");
+    assert!(!path.exists(), "nothing may be written when refused");
+    write_json_atomic(&path, &serde_json::json!({ "ok": [1.0, 2.0] })).unwrap();
+    assert!(std::fs::read_to_string(&path).unwrap().contains("\"ok\""));
+}
+
+#[test]
+fn atomic_write_replaces_whole_file_and_leaves_no_temp() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("a.txt");
+    write_text_atomic(&path, "first version, long text").unwrap();
+    write_text_atomic(&path, "second").unwrap();
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), "second");
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().collect();
+    assert_eq!(names.len(), 1, "temporary files left behind");
+}
+
+#[test]
+fn plot_renders_svg_with_labels_and_skips_non_finite() {
+    let svg = Plot::new("Mesh stiffness", "mesh phase Y (-)", "k (N/m)")
+        .line("total", vec![(0.0, 1.0), (0.5, f64::NAN), (1.0, 2.0)])
+        .points("pairs", vec![(0.2, 1.5)], 2)
+        .cells("regime", vec![(0.3, 1.2)], 0.1, 0.1)
+        .to_svg()
+        .unwrap();
+    assert!(svg.starts_with("<svg"));
+    assert!(svg.contains("Mesh stiffness"));
+    assert!(svg.contains("k (N/m)"));
+    let log = Plot::new("Spectrum", "frequency / w_h (-)", "amplitude (-)")
+        .line("x", vec![(0.0, 0.0), (1.0, 1e-3), (2.0, 1e-1)])
+        .log_y()
+        .to_svg()
+        .unwrap();
+    assert!(log.contains("Spectrum"));
+}
