@@ -1,0 +1,289 @@
+//! Regime classification of one trajectory from three independent pieces of evidence:
+//! the Poincaré points (does the section repeat with a period `n`?), the largest Lyapunov
+//! exponent (negative, zero or positive?) and the 0-1 test (`K` near 0 or 1?). The dominant
+//! frequency of the spectrum is reported beside them.
+//!
+//! | Poincaré      | Lyapunov `lambda` (per period) | 0-1 `K`   | verdict          |
+//! |---------------|--------------------------------|-----------|------------------|
+//! | period `n`    | `<= +band`                     | any       | periodic(`n`)    |
+//! | period `n`    | `> +band`                      | any       | unresolved       |
+//! | no period     | `> +band`                      | `> 0.5`   | chaotic          |
+//! | no period     | `> +band`                      | `<= 0.5`  | unresolved       |
+//! | no period     | within `+-band`                | `<= 0.5`  | quasi-periodic   |
+//! | no period     | within `+-band`                | `> 0.5`   | unresolved       |
+//! | no period     | `< -band`                      | any       | unresolved       |
+//!
+//! Why these thresholds:
+//! * The period test uses the return tolerance of [`super::poincare`] (1e-6 relative in f64,
+//!   1e-4 in f32): far below any visible spread of a torus or a chaotic band, far above the
+//!   round-off of a converged orbit.
+//! * `band` = [`super::lyapunov::zero_tolerance_per_period`]: the finite-time error `~C/N` of
+//!   the exponent of a regular orbit (`+-0.01` per period for 500 periods).
+//! * `K` splits at 0.5: GM's `K` tends to 0 or 1; with a few hundred section points regular
+//!   motion gives `K` below about 0.3 and chaos above about 0.7, so 0.5 is the midpoint of the
+//!   gap. With the Lyapunov exponent missing (`lyapunov = false`), `K` decides alone but only
+//!   outside `[0.2, 0.8]`.
+//! * A negative exponent without a repeating section means the orbit is still converging (a
+//!   multiplier close to the unit circle) or has a period above [`super::poincare::MAX_PERIOD`]:
+//!   the run is too short to tell, so it is unresolved rather than guessed.
+//! * Fewer than [`MIN_POINTS`] section points: unresolved (run too short).
+//!
+//! [`classify`] keeps no state and plans no FFT per call (the planner is cached per thread), so
+//! it can be run under rayon for every trajectory of a large ensemble.
+
+use super::{lyapunov, poincare, spectrum, zero_one};
+use crate::backend::{EnsembleSolution, TrajectoryStatus};
+use crate::dynamics::EnsembleProblem;
+use serde::{Deserialize, Serialize};
+
+/// Fewest Poincaré points that allow a verdict (three repetitions of a period-10 orbit).
+pub const MIN_POINTS: usize = 30;
+
+/// Dynamical regime of a trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Regime {
+    /// The Poincaré section repeats with a period `n` (a period-`n` orbit).
+    Periodic,
+    /// No period, zero largest exponent, regular 0-1 test: motion on a torus.
+    QuasiPeriodic,
+    /// Positive largest exponent confirmed by the 0-1 test.
+    Chaotic,
+    /// The evidence disagrees or the run is too short to tell.
+    Unresolved,
+    /// The state left the divergence bound or became non-finite.
+    Diverged,
+}
+
+impl Regime {
+    /// The kebab-case name used in files (`quasi-periodic`).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Regime::Periodic => "periodic",
+            Regime::QuasiPeriodic => "quasi-periodic",
+            Regime::Chaotic => "chaotic",
+            Regime::Unresolved => "unresolved",
+            Regime::Diverged => "diverged",
+        }
+    }
+
+    /// All regimes, in the order reports list them.
+    pub const ALL: [Regime; 5] = [
+        Regime::Periodic,
+        Regime::QuasiPeriodic,
+        Regime::Chaotic,
+        Regime::Unresolved,
+        Regime::Diverged,
+    ];
+}
+
+impl std::fmt::Display for Regime {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// The verdict on one trajectory and the numbers behind it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Classification {
+    /// The regime.
+    pub regime: Regime,
+    /// Period in mesh periods when periodic.
+    pub period: Option<u32>,
+    /// Largest Lyapunov exponent per mesh period.
+    pub lyapunov_per_period: Option<f64>,
+    /// Largest Lyapunov exponent per unit nondimensional time `tau`.
+    pub lyapunov_per_tau: Option<f64>,
+    /// 0-1 test `K` on the Poincaré `x` sequence.
+    pub zero_one_k: Option<f64>,
+    /// Frequency of the strongest spectral line of `x`, in units of `w_h`.
+    pub dominant_frequency_ratio: Option<f64>,
+    /// One line: the evidence for the verdict.
+    pub reason: String,
+}
+
+impl Classification {
+    /// `periodic-3`, `quasi-periodic`, `chaotic`, ...: regime with the period where known.
+    pub fn label(&self) -> String {
+        match (self.regime, self.period) {
+            (Regime::Periodic, Some(n)) => format!("periodic-{n}"),
+            (r, _) => r.to_string(),
+        }
+    }
+}
+
+/// The thresholds in force for a problem (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Thresholds {
+    /// Relative Poincaré return tolerance.
+    pub return_tolerance_relative: f64,
+    /// Largest period searched.
+    pub max_period: usize,
+    /// `|lambda|` per period below which the exponent counts as zero.
+    pub lyapunov_zero_band_per_period: f64,
+    /// `K` above which the 0-1 test indicates chaos.
+    pub zero_one_split: f64,
+    /// Fewest Poincaré points for a verdict.
+    pub min_points: usize,
+}
+
+/// `K` above which the 0-1 test counts as indicating chaos (with a Lyapunov exponent).
+pub const ZERO_ONE_SPLIT: f64 = 0.5;
+/// Without a Lyapunov exponent, `K` must be below this for quasi-periodic ...
+pub const ZERO_ONE_REGULAR_ALONE: f64 = 0.2;
+/// ... or above this for chaotic.
+pub const ZERO_ONE_CHAOTIC_ALONE: f64 = 0.8;
+
+/// The thresholds [`classify`] applies to `problem`'s trajectories.
+pub fn thresholds(problem: &EnsembleProblem) -> Thresholds {
+    let s = &problem.settings;
+    let lyap_periods = if s.lyapunov { s.recorded_periods() } else { 0 };
+    Thresholds {
+        return_tolerance_relative: match s.precision {
+            crate::dynamics::Precision::F64 => poincare::RETURN_TOLERANCE_F64,
+            crate::dynamics::Precision::F32 => poincare::RETURN_TOLERANCE_F32,
+        },
+        max_period: poincare::MAX_PERIOD,
+        lyapunov_zero_band_per_period: lyapunov::zero_tolerance_per_period(lyap_periods),
+        zero_one_split: ZERO_ONE_SPLIT,
+        min_points: MIN_POINTS,
+    }
+}
+
+fn diverged(reason: String) -> Classification {
+    Classification {
+        regime: Regime::Diverged,
+        period: None,
+        lyapunov_per_period: None,
+        lyapunov_per_tau: None,
+        zero_one_k: None,
+        dominant_frequency_ratio: None,
+        reason,
+    }
+}
+
+/// Classify trajectory `i` of `solution` (which solved `problem`). Never returns a NaN:
+/// a diverged trajectory gives [`Regime::Diverged`] with every number `None`.
+pub fn classify(
+    solution: &EnsembleSolution,
+    i: usize,
+    problem: &EnsembleProblem,
+) -> Classification {
+    if solution.status[i] == TrajectoryStatus::Diverged {
+        return diverged(format!(
+            "|x| or |v| exceeded the divergence bound {} (or became non-finite)",
+            problem.settings.divergence_bound
+        ));
+    }
+    let points: Vec<[f64; 2]> = solution.poincare_of(i).collect();
+    let series = if solution.series_len > 0 {
+        solution.series_of(i)
+    } else {
+        &[][..]
+    };
+    if points.iter().flatten().any(|v| !v.is_finite()) || series.iter().any(|v| !v.is_finite())
+    {
+        return diverged("non-finite values in the recorded points or series".into());
+    }
+    let lyap = lyapunov::estimate(solution, i, problem);
+    let ssp = problem.settings.series_samples_per_period;
+    let dominant = if !series.is_empty() && ssp > 0 {
+        spectrum::dominant_frequency_ratio(series, ssp)
+    } else {
+        None
+    };
+    let xs = poincare::xs(&points);
+    let k = zero_one::zero_one_k(&xs);
+    let tol = poincare::return_tolerance(&points, problem.settings.precision);
+    let period = poincare::detect_period(&points, tol);
+    let band = lyap
+        .map(|l| lyapunov::zero_tolerance_per_period(l.periods))
+        .unwrap_or(f64::INFINITY);
+
+    let mut c = Classification {
+        regime: Regime::Unresolved,
+        period: None,
+        lyapunov_per_period: lyap.map(|l| l.per_period),
+        lyapunov_per_tau: lyap.map(|l| l.per_tau),
+        zero_one_k: k,
+        dominant_frequency_ratio: dominant,
+        reason: String::new(),
+    };
+    let lam_txt = lyap
+        .map(|l| format!("lambda = {:+.4}/period (zero band +-{band:.4})", l.per_period))
+        .unwrap_or_else(|| "no Lyapunov exponent".into());
+    let k_txt = k
+        .map(|k| format!("0-1 K = {k:.3}"))
+        .unwrap_or_else(|| format!("no 0-1 test (< {} points)", zero_one::MIN_SAMPLES));
+
+    if points.len() < MIN_POINTS {
+        c.reason = format!(
+            "run too short: {} Poincaré points (need >= {MIN_POINTS}); {lam_txt}",
+            points.len()
+        );
+        return c;
+    }
+    let extent = poincare::extent(&points);
+    match (period, lyap) {
+        (Some(n), Some(l)) if l.per_period > band => {
+            c.reason = format!(
+                "evidence disagrees: section repeats with period {n} (tol {tol:.1e}) but {lam_txt}"
+            );
+        }
+        (Some(n), _) => {
+            c.regime = Regime::Periodic;
+            c.period = Some(n);
+            c.reason = format!(
+                "section repeats every {n} period(s) to {tol:.1e}; {lam_txt}; {k_txt}"
+            );
+        }
+        (None, Some(l)) => {
+            let chaos_k = k.map(|k| k > ZERO_ONE_SPLIT);
+            if l.per_period > band {
+                if chaos_k != Some(false) {
+                    c.regime = Regime::Chaotic;
+                    c.reason = format!(
+                        "no period <= {}; {lam_txt} > 0; {k_txt}; section spread {extent:.3}",
+                        poincare::MAX_PERIOD
+                    );
+                } else {
+                    c.reason = format!(
+                        "evidence disagrees: {lam_txt} > 0 but {k_txt} (regular)"
+                    );
+                }
+            } else if l.per_period >= -band {
+                if chaos_k != Some(true) {
+                    c.regime = Regime::QuasiPeriodic;
+                    c.reason = format!(
+                        "no period <= {}; {lam_txt} ~ 0; {k_txt}; section spread {extent:.3}",
+                        poincare::MAX_PERIOD
+                    );
+                } else {
+                    c.reason =
+                        format!("evidence disagrees: {lam_txt} ~ 0 but {k_txt} (chaotic)");
+                }
+            } else {
+                c.reason = format!(
+                    "run too short: {lam_txt} < 0 (attracting) but the section does not repeat \
+                     within {} periods to {tol:.1e} (still converging, or period > {})",
+                    poincare::MAX_PERIOD,
+                    poincare::MAX_PERIOD
+                );
+            }
+        }
+        (None, None) => match k {
+            Some(kv) if kv < ZERO_ONE_REGULAR_ALONE => {
+                c.regime = Regime::QuasiPeriodic;
+                c.reason = format!("no period; {k_txt} (regular, no Lyapunov exponent)");
+            }
+            Some(kv) if kv > ZERO_ONE_CHAOTIC_ALONE => {
+                c.regime = Regime::Chaotic;
+                c.reason = format!("no period; {k_txt} (chaotic, no Lyapunov exponent)");
+            }
+            _ => {
+                c.reason = format!("no period and {k_txt}: not decisive without an exponent");
+            }
+        },
+    }
+    c
+}

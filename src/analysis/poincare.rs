@@ -1,0 +1,121 @@
+//! Poincaré (stroboscopic) section at the mesh period and detection of a period-`n` orbit.
+//!
+//! With an integer number of RK4 steps per mesh period the section `tau = p T` is hit exactly
+//! (no interpolation), so the points of a converged period-`n` orbit repeat every `n` points up
+//! to round-off. A period is accepted when every point of the later part of the record returns
+//! to within a tolerance after `n` points.
+
+use crate::dynamics::Precision;
+
+/// Largest period searched for. Orbits of longer period are reported as "no period found"
+/// (the classifier then calls them unresolved unless other evidence decides).
+pub const MAX_PERIOD: usize = 64;
+
+/// Relative return tolerance for f64 results: the round-off floor of a converged orbit is
+/// about 1e-13; 1e-6 also accepts orbits whose transient still decays slowly (multipliers
+/// near the unit circle), but is far below the spread of any visible torus or chaotic band.
+pub const RETURN_TOLERANCE_F64: f64 = 1e-6;
+
+/// Relative return tolerance for f32 results: f32 round-off on states of order 1 is about
+/// 1e-7 per operation and the orbit's stability keeps it from growing, but a period of RK4
+/// steps accumulates a few 1e-6; 1e-4 leaves a factor 10-100 of margin.
+pub const RETURN_TOLERANCE_F32: f64 = 1e-4;
+
+/// Largest spread `max(range of x, range of v)` of a point set.
+pub fn extent(points: &[[f64; 2]]) -> f64 {
+    if points.is_empty() {
+        return 0.0;
+    }
+    let mut lo = [f64::INFINITY; 2];
+    let mut hi = [f64::NEG_INFINITY; 2];
+    for p in points {
+        for c in 0..2 {
+            lo[c] = lo[c].min(p[c]);
+            hi[c] = hi[c].max(p[c]);
+        }
+    }
+    (hi[0] - lo[0]).max(hi[1] - lo[1])
+}
+
+/// Absolute return tolerance for a point set: the relative tolerance of `precision` times
+/// the larger of 1 and the largest coordinate magnitude (the state scale of the model).
+pub fn return_tolerance(points: &[[f64; 2]], precision: Precision) -> f64 {
+    let rel = match precision {
+        Precision::F64 => RETURN_TOLERANCE_F64,
+        Precision::F32 => RETURN_TOLERANCE_F32,
+    };
+    let scale = points
+        .iter()
+        .map(|p| p[0].abs().max(p[1].abs()))
+        .fold(1.0_f64, f64::max);
+    rel * scale
+}
+
+/// Largest deviation `max_k |P_{k+n} - P_k|` (max norm) over the window `k >= start`.
+pub fn return_distance(points: &[[f64; 2]], n: usize, start: usize) -> f64 {
+    let mut worst = 0.0_f64;
+    for k in start..points.len().saturating_sub(n) {
+        let a = points[k];
+        let b = points[k + n];
+        worst = worst.max((a[0] - b[0]).abs().max((a[1] - b[1]).abs()));
+    }
+    worst
+}
+
+/// The smallest period `n` (in mesh periods) with which the later half of `points` repeats to
+/// within `tolerance` (absolute, max norm), or `None`. At least three repetitions of the orbit
+/// must be inside the checked window, so `n <= len / 3` (and `n <= MAX_PERIOD`).
+pub fn detect_period(points: &[[f64; 2]], tolerance: f64) -> Option<u32> {
+    let len = points.len();
+    if len < 3 {
+        return None;
+    }
+    let max_n = MAX_PERIOD.min(len / 3);
+    for n in 1..=max_n {
+        // The later half of the record, but always at least three repetitions.
+        let window = (len / 2).max(3 * n).min(len);
+        let start = len - window;
+        let mut ok = true;
+        for k in start..len - n {
+            let a = points[k];
+            let b = points[k + n];
+            if (a[0] - b[0]).abs() > tolerance || (a[1] - b[1]).abs() > tolerance {
+                ok = false;
+                break;
+            }
+        }
+        if ok {
+            return Some(n as u32);
+        }
+    }
+    None
+}
+
+/// The `x` coordinates of a point set (the scalar sequence the 0-1 test reads).
+pub fn xs(points: &[[f64; 2]]) -> Vec<f64> {
+    points.iter().map(|p| p[0]).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn period_three_is_found_and_not_one() {
+        let orbit = [[0.1, 0.2], [0.5, -0.3], [0.9, 0.0]];
+        let pts: Vec<[f64; 2]> = (0..30).map(|k| orbit[k % 3]).collect();
+        assert_eq!(detect_period(&pts, 1e-9), Some(3));
+    }
+
+    #[test]
+    fn irrational_rotation_has_no_period() {
+        let w = (5f64.sqrt() - 1.0) / 2.0;
+        let pts: Vec<[f64; 2]> = (0..200)
+            .map(|k| {
+                let a = std::f64::consts::TAU * w * k as f64;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        assert_eq!(detect_period(&pts, 1e-6), None);
+    }
+}
