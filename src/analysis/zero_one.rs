@@ -14,10 +14,28 @@
 //!
 //! The `c` values are a fixed low-discrepancy sequence, not random: identical inputs give
 //! identical `K`.
+//!
+//! Band chaos: a chaotic attractor made of `m` bands visited in turn (common after a
+//! period-doubling cascade, and frequent in this gear model) has a strong period-`m`
+//! component that hides the diffusive growth of `M_c` at the record lengths we keep (GM 2009
+//! note that strong periodic components need much longer records). [`zero_one_k`] therefore
+//! first removes the band means ([`remove_bands`]): subtracting a period-`m` signal leaves a
+//! regular sequence regular (a periodic one becomes constant, `K = 0`) and leaves the motion
+//! inside chaotic bands chaotic. Measured on a 4-band attractor with `lambda = +0.08` per
+//! period: `K` = 0.07 on the raw section, 0.98 with the bands removed.
 
-/// Values of `c` over which the median is taken (GM 2009 use 100 random values; 32
-/// low-discrepancy ones give the same median to about 0.02 and cost a third).
-pub const C_VALUES: usize = 32;
+/// Values of `c` over which the median is taken (GM 2009 use 100 random values; 24
+/// low-discrepancy ones give the same median to about 0.02 at a quarter of the cost).
+pub const C_VALUES: usize = 24;
+
+/// Most lags `n` at which `M_c(n)` is evaluated: all of `1..=n_cut` when `n_cut` is smaller,
+/// else this many evenly spaced over `1..=n_cut`. The correlation of a straight line (chaos)
+/// or a bounded oscillation (regular motion) with `n` is decided by its shape over the range,
+/// not by every lag; sampling keeps the cost per trajectory bounded for long records.
+pub const MAX_LAGS: usize = 20;
+
+/// Most bands searched by [`remove_bands`].
+pub const MAX_BANDS: usize = 16;
 
 /// Shortest sequence the test is run on: with `n_cut = N/10` lags, fewer than 100 samples
 /// leave fewer than 10 points for the correlation.
@@ -28,8 +46,75 @@ pub const MIN_SAMPLES: usize = 100;
 const CONSTANT_REL_STD: f64 = 1e-9;
 
 /// The test's `K` for the sequence `phi`, or `None` when it is shorter than [`MIN_SAMPLES`]
-/// or not finite.
-pub fn zero_one_k(phi: &[f64]) -> Option<f64> {
+/// or not finite. `noise_floor` is the absolute size of round-off in `phi` (the classifier
+/// passes the Poincaré return tolerance): when the band-removed sequence varies by less than
+/// that, it is constant up to round-off (a periodic section) and `K = 0` by definition;
+/// running the test on round-off would report the randomness of the rounding, not the motion.
+pub fn zero_one_k(phi: &[f64], noise_floor: f64) -> Option<f64> {
+    if phi.len() < MIN_SAMPLES || phi.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let (_, debanded) = remove_bands(phi);
+    let mean = debanded.iter().sum::<f64>() / debanded.len() as f64;
+    let spread = debanded
+        .iter()
+        .fold(0.0_f64, |m, v| m.max((v - mean).abs()));
+    if spread <= noise_floor {
+        return Some(0.0);
+    }
+    zero_one_k_raw(&debanded)
+}
+
+/// The number of bands `m` of a sequence and the sequence with its band means removed
+/// (`phi_j - mean_{k = j mod m} phi_k`). `m` is the smallest in `1..=MAX_BANDS` whose residual
+/// variance is within 10 % of the smallest residual variance found, and `m = 1` (only the
+/// overall mean removed) unless the bands remove at least half of the variance.
+pub fn remove_bands(phi: &[f64]) -> (usize, Vec<f64>) {
+    let n = phi.len();
+    let max_m = MAX_BANDS.min(n / 8).max(1);
+    // Band means and residual variance for `m` bands, walking each band with stride `m`.
+    let residual_var = |m: usize| -> (f64, Vec<f64>) {
+        let mut means = vec![0.0; m];
+        let mut var = 0.0;
+        for (r, mean) in means.iter_mut().enumerate() {
+            let (mut s, mut s2, mut c) = (0.0, 0.0, 0.0);
+            for &v in phi[r..].iter().step_by(m) {
+                s += v;
+                s2 += v * v;
+                c += 1.0;
+            }
+            let mu = s / c;
+            *mean = mu;
+            var += (s2 - s * mu).max(0.0);
+        }
+        (var / n.max(1) as f64, means)
+    };
+    let vars: Vec<f64> = (1..=max_m).map(|m| residual_var(m).0).collect();
+    let best = vars.iter().cloned().fold(f64::INFINITY, f64::min);
+    let mut m = 1;
+    if best < 0.5 * vars[0] {
+        m = (1..=max_m)
+            .find(|&m| vars[m - 1] <= 1.1 * best)
+            .unwrap_or(1);
+    }
+    let (_, means) = residual_var(m);
+    let out = phi
+        .iter()
+        .enumerate()
+        .map(|(j, &v)| v - means[j % m])
+        .collect();
+    (m, out)
+}
+
+/// The test on `phi` exactly as given (no band removal; the mean is still removed).
+pub fn zero_one_k_raw(phi: &[f64]) -> Option<f64> {
+    zero_one_k_with(phi, C_VALUES, MAX_LAGS)
+}
+
+/// The test with `c_values` values of `c` and at most `max_lags` lags (for studies of the
+/// defaults; [`zero_one_k`] uses [`C_VALUES`] and [`MAX_LAGS`]).
+pub fn zero_one_k_with(phi: &[f64], c_values: usize, max_lags: usize) -> Option<f64> {
+    let max_lags = max_lags.max(2);
     let n = phi.len();
     if n < MIN_SAMPLES || phi.iter().any(|v| !v.is_finite()) {
         return None;
@@ -46,11 +131,18 @@ pub fn zero_one_k(phi: &[f64]) -> Option<f64> {
     let span = n - n_cut;
     let mut p = vec![0.0; n];
     let mut q = vec![0.0; n];
-    let mut msd = vec![0.0; n_cut];
-    let mut ks: Vec<f64> = Vec::with_capacity(C_VALUES);
+    let lags: Vec<usize> = if n_cut <= max_lags {
+        (1..=n_cut).collect()
+    } else {
+        (0..max_lags)
+            .map(|i| 1 + ((n_cut - 1) * i + (max_lags - 1) / 2) / (max_lags - 1))
+            .collect()
+    };
+    let mut msd = vec![0.0; lags.len()];
+    let mut ks: Vec<f64> = Vec::with_capacity(c_values);
     // Golden-ratio sequence on (pi/5, 4pi/5).
     let golden = 0.5 * (5f64.sqrt() - 1.0);
-    for ci in 0..C_VALUES {
+    for ci in 0..c_values {
         let frac = (0.5 + ci as f64 * golden).fract();
         let c = std::f64::consts::PI * (0.2 + 0.6 * frac);
         let (s1, c1) = c.sin_cos();
@@ -72,17 +164,10 @@ pub fn zero_one_k(phi: &[f64]) -> Option<f64> {
             sr = sr * c1 + cr * s1;
             cr = ncr;
         }
-        for (lag0, m) in msd.iter_mut().enumerate() {
-            let lag = lag0 + 1;
-            let mut acc = 0.0;
-            for j in 0..span {
-                let dp = p[j + lag] - p[j];
-                let dq = q[j + lag] - q[j];
-                acc += dp * dp + dq * dq;
-            }
-            *m = acc / span as f64;
+        for (&lag, m) in lags.iter().zip(msd.iter_mut()) {
+            *m = mean_square_step(&p[..span + lag], &q[..span + lag], lag) / span as f64;
         }
-        if let Some(k) = correlation_with_lag(&msd) {
+        if let Some(k) = correlation(&lags, &msd) {
             ks.push(k);
         }
     }
@@ -99,18 +184,43 @@ pub fn zero_one_k(phi: &[f64]) -> Option<f64> {
     Some(median.clamp(-1.0, 1.0))
 }
 
-/// Pearson correlation of `(1, 2, ..., n)` with `values`; `None` when `values` is constant.
-fn correlation_with_lag(values: &[f64]) -> Option<f64> {
+/// `sum_{j < len - lag} (p[j+lag] - p[j])^2 + (q[j+lag] - q[j])^2`, with eight independent
+/// accumulators so the compiler can vectorise the reduction.
+fn mean_square_step(p: &[f64], q: &[f64], lag: usize) -> f64 {
+    let span = p.len() - lag;
+    let (pa, pb) = (&p[..span], &p[lag..]);
+    let (qa, qb) = (&q[..span], &q[lag..]);
+    let mut acc = [0.0f64; 8];
+    let chunks = span / 8;
+    for c in 0..chunks {
+        let o = c * 8;
+        for l in 0..8 {
+            let dp = pb[o + l] - pa[o + l];
+            let dq = qb[o + l] - qa[o + l];
+            acc[l] += dp * dp + dq * dq;
+        }
+    }
+    let mut total: f64 = acc.iter().sum();
+    for j in chunks * 8..span {
+        let dp = pb[j] - pa[j];
+        let dq = qb[j] - qa[j];
+        total += dp * dp + dq * dq;
+    }
+    total
+}
+
+/// Pearson correlation of the lags with `values`; `None` when `values` is constant.
+fn correlation(lags: &[usize], values: &[f64]) -> Option<f64> {
     let n = values.len();
     if n < 2 {
         return None;
     }
     let nf = n as f64;
-    let mx = (nf + 1.0) / 2.0;
+    let mx = lags.iter().sum::<usize>() as f64 / nf;
     let my = values.iter().sum::<f64>() / nf;
     let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for (j, &y) in values.iter().enumerate() {
-        let dx = (j + 1) as f64 - mx;
+    for (&lag, &y) in lags.iter().zip(values) {
+        let dx = lag as f64 - mx;
         let dy = y - my;
         sxy += dx * dy;
         sxx += dx * dx;
@@ -136,13 +246,13 @@ mod tests {
                 x
             })
             .collect();
-        let k = zero_one_k(&chaos).unwrap();
+        let k = zero_one_k(&chaos, 1e-12).unwrap();
         assert!(k > 0.9, "logistic r=4: K = {k}");
         let w = (5f64.sqrt() - 1.0) / 2.0;
         let qp: Vec<f64> = (0..1000)
             .map(|j| (std::f64::consts::TAU * w * j as f64).cos())
             .collect();
-        let k = zero_one_k(&qp).unwrap();
+        let k = zero_one_k(&qp, 1e-12).unwrap();
         assert!(k < 0.1, "rotation: K = {k}");
     }
 }

@@ -1,0 +1,146 @@
+//! Analysis on integrated trajectories of the gear model (CPU backend, f64): Floquet
+//! multipliers and Lyapunov exponent of a linear damped case against theory, a pinned chaotic
+//! case, the spectrum against a constructed two-tone signal, and reruns giving identical results.
+
+use gearwear::analysis::{analyse, classify, floquet_multipliers, spectrum, Regime};
+use gearwear::backend::{cpu::CpuBackend, Backend, EnsembleSolution};
+use gearwear::dynamics::{
+    EnsembleProblem, IntegrationSettings, Precision, StiffnessNodes, TrajectoryParams,
+};
+use std::f64::consts::TAU;
+
+fn settings(s: u32) -> IntegrationSettings {
+    IntegrationSettings {
+        steps_per_period: s,
+        periods: 1000,
+        transient: 500,
+        poincare_points: 500,
+        series_samples_per_period: 16,
+        series_periods: 256,
+        lyapunov: true,
+        precision: Precision::F64,
+        divergence_bound: 1e6,
+    }
+}
+
+fn solve(prob: &EnsembleProblem) -> EnsembleSolution {
+    CpuBackend::new().solve(prob, &|_| {}).unwrap()
+}
+
+/// Zero backlash and constant stiffness: `x'' + 2 xi x' + x = F_m + fh cos(tau)`, a linear
+/// damped oscillator with Floquet multipliers `exp((-xi +- i sqrt(1 - xi^2)) T)`.
+fn linear_problem() -> EnsembleProblem {
+    let p = TrajectoryParams {
+        backlash: 0.0,
+        ..TrajectoryParams::study_light_load()
+    };
+    EnsembleProblem::single(
+        settings(128),
+        0.0,
+        StiffnessNodes::constant(128, 1.0).unwrap(),
+        p,
+    )
+}
+
+#[test]
+fn linear_damped_floquet_and_lyapunov() {
+    let prob = linear_problem();
+    let xi = 0.05;
+    let t = TAU;
+    let expected = (-xi * t).exp();
+    // Any start point: the monodromy of a linear system does not depend on the state.
+    let f = floquet_multipliers(&prob, 0, [0.3, -0.1], 1).unwrap();
+    // RK4's amplitude error per step is ~y^6/144 (y = h |lambda| = 2 pi / 128): 1.2e-8 over a
+    // period; 1e-6 relative leaves a factor of ~100.
+    for m in f.moduli {
+        assert!(
+            ((m - expected) / expected).abs() < 1e-6,
+            "{m} vs {expected}"
+        );
+    }
+    let wd = (1.0 - xi * xi).sqrt() * t;
+    let arg = f.multipliers[0][1].atan2(f.multipliers[0][0]).abs();
+    let want = wd.rem_euclid(TAU).min(TAU - wd.rem_euclid(TAU));
+    assert!((arg - want).abs() < 1e-6, "{arg} vs {want}");
+    assert!(f.det_error < 1e-6 && f.stable);
+
+    // Lyapunov exponent per unit tau: -xi. The tangent's norm oscillates within a factor
+    // (1 +- xi) about its mean decay, so over 500 periods (3142 tau) the estimate is within
+    // ln(1.1)/3142 = 3e-5 of -xi.
+    let sol = solve(&prob);
+    let a = analyse(&sol, 0, &prob);
+    let c = &a.classification;
+    assert_eq!(c.label(), "periodic-1", "{}", c.reason);
+    let lt = c.lyapunov_per_tau.unwrap();
+    assert!((lt + xi).abs() < 3e-5, "lambda per tau = {lt}");
+    let fl = a.floquet.as_ref().unwrap();
+    assert!(((fl.moduli[0] - expected) / expected).abs() < 1e-6);
+    assert!(fl.closure_error < 1e-10, "{}", fl.closure_error);
+    assert!((c.dominant_frequency_ratio.unwrap() - 1.0).abs() < 1e-9);
+}
+
+/// The pinned chaotic case of the gear model, found by a sweep of w_h in [0.3, 1.45],
+/// fh in [0.1, 0.8] and F_m in {0.02, 0.05, 0.1}: sinusoidal mesh stiffness
+/// `kbar = 1 + 0.2 cos(2 pi Y)`, `F_m = 0.05`, `fh = 0.2`, `w_h = 1`, `b = 0.5`, `xi = 0.05`.
+/// Largest exponent measured +0.551 per mesh period (+0.0877 per tau) at S = 128.
+fn chaotic_problem(s: u32) -> EnsembleProblem {
+    let p = TrajectoryParams {
+        load: 0.05,
+        fh: 0.2,
+        ..TrajectoryParams::study_light_load()
+    };
+    let k = StiffnessNodes::from_fn(s, |y| 1.0 + 0.2 * (TAU * y).cos()).unwrap();
+    EnsembleProblem::single(settings(s), 0.0, k, p)
+}
+
+#[test]
+fn pinned_chaotic_gear_case() {
+    for s in [128, 256] {
+        let prob = chaotic_problem(s);
+        let sol = solve(&prob);
+        let c = classify(&sol, 0, &prob);
+        assert_eq!(c.regime, Regime::Chaotic, "S = {s}: {}", c.reason);
+        let l = c.lyapunov_per_period.unwrap();
+        // The finite-time exponent of a chaotic orbit over 500 periods fluctuates by a few
+        // per cent with the step (the orbits differ after a few periods): 0.551 +- 0.05.
+        assert!((l - 0.551).abs() < 0.05, "S = {s}: lambda = {l}");
+        assert!(c.zero_one_k.unwrap() > 0.9);
+    }
+}
+
+#[test]
+fn reruns_are_identical() {
+    let prob = chaotic_problem(128);
+    let a = solve(&prob);
+    let b = solve(&prob);
+    assert_eq!(a, b);
+    let ca = analyse(&a, 0, &prob);
+    let cb = analyse(&b, 0, &prob);
+    assert_eq!(ca.classification, cb.classification);
+    assert_eq!(
+        serde_json::to_string(&ca).unwrap(),
+        serde_json::to_string(&cb).unwrap()
+    );
+}
+
+#[test]
+fn spectrum_of_two_tones() {
+    // 0.3 at w_h and 0.1 at 0.5 w_h (a period-2 sub-harmonic), 16 samples per period,
+    // 256 periods: both lines on bins, amplitudes exact to the window's scalloping (none on a
+    // bin), other bins below 1e-12 of the peak (Hann leakage is confined to +-1 bin).
+    let x: Vec<f64> = (0..16 * 256)
+        .map(|j| {
+            let t = j as f64 / 16.0;
+            1.0 + 0.3 * (TAU * t).sin() + 0.1 * (TAU * 0.5 * t + 1.0).cos()
+        })
+        .collect();
+    let s = spectrum::spectrum(&x, 16);
+    let peaks = s.peaks(1e-3, 12);
+    assert_eq!(peaks.len(), 2, "{peaks:?}");
+    assert!((peaks[0].frequency_ratio - 1.0).abs() < 1e-9);
+    assert!((peaks[0].amplitude - 0.3).abs() < 1e-9);
+    assert!((peaks[1].frequency_ratio - 0.5).abs() < 1e-9);
+    assert!((peaks[1].amplitude - 0.1).abs() < 1e-9);
+    assert!(s.broadband_fraction(4) < 1e-12);
+    assert!((s.frequency_ratio.last().unwrap() - 8.0).abs() < 1e-12);
+}
