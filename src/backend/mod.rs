@@ -1,6 +1,8 @@
 //! Where an [`EnsembleProblem`] is solved. Every backend takes the same problem and returns the
 //! same [`EnsembleSolution`]; swapping CPU for GPU changes one argument.
 
+pub mod gpu;
+
 use crate::dynamics::EnsembleProblem;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};

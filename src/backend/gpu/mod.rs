@@ -1,0 +1,424 @@
+//! The WGSL/wgpu ensemble backend: one shader invocation per trajectory, the state in
+//! registers, node tables in storage buffers, bounded dispatches of a few periods each with the
+//! state kept on the device between them, batches sized to the adapter's limits, and only the
+//! compact results (Poincaré points, series, Lyapunov sums, final state, status) read back.
+//!
+//! The result is the same [`EnsembleSolution`] the CPU backend returns, with the same recording
+//! semantics (see `COMMON.md`/`crate::backend`): Poincaré points at the end of each of the last
+//! `poincare_points` periods, series samples before the step that starts at each sample,
+//! Lyapunov log sums from the renormalised tangent after the transient, diverged trajectories
+//! zeroed.
+
+pub mod buffers;
+pub mod context;
+pub mod pipeline;
+
+use self::buffers::{max_batch, BatchBuffers, DispatchUniform, PerTrajectoryBytes, Scalar};
+use self::context::GpuContext;
+use self::pipeline::{EnsemblePipeline, Variant};
+use super::{Backend, EnsembleSolution, Progress, TrajectoryStatus};
+use crate::dynamics::{EnsembleProblem, Precision};
+use crate::error::{Error, Result};
+use std::collections::HashMap;
+use std::sync::Mutex;
+use std::time::Duration;
+
+pub use context::{list_adapters, AdapterSummary, NO_ADAPTER_HELP};
+
+/// Trajectory-steps one dispatch aims at when the periods per dispatch are chosen
+/// automatically: about 0.1-0.5 s on lavapipe, a few ms on a large GPU — short enough for
+/// progress and for any watchdog, long enough that submission overhead is negligible.
+pub const DISPATCH_TRAJECTORY_STEPS: u64 = 1 << 27;
+
+/// Tuning of the GPU backend; the defaults are what the benchmarks chose.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GpuOptions {
+    /// Case-insensitive substring of the adapter name (`--adapter`).
+    pub adapter: Option<String>,
+    /// Invocations per workgroup (one of [`pipeline::WORKGROUP_SIZES`]).
+    pub workgroup_size: u32,
+    /// Mesh periods per dispatch; `None` = about [`DISPATCH_TRAJECTORY_STEPS`] per dispatch.
+    pub periods_per_dispatch: Option<u32>,
+    /// Upper bound on trajectories per batch below what the adapter allows (`None`: limits only).
+    pub max_batch: Option<u64>,
+    /// Longest wait for one dispatch before the device is declared hung.
+    pub dispatch_timeout: Duration,
+}
+
+impl Default for GpuOptions {
+    fn default() -> Self {
+        GpuOptions {
+            adapter: None,
+            workgroup_size: 64,
+            periods_per_dispatch: None,
+            max_batch: None,
+            dispatch_timeout: Duration::from_secs(120),
+        }
+    }
+}
+
+/// Built pipelines by [`Variant::key`].
+type PipelineCache = HashMap<(bool, bool, u32), std::sync::Arc<EnsemblePipeline>>;
+
+/// The GPU backend on one adapter.
+pub struct GpuBackend {
+    ctx: GpuContext,
+    options: GpuOptions,
+    pipelines: Mutex<PipelineCache>,
+}
+
+impl GpuBackend {
+    /// Open the adapter chosen by `options.adapter` (best first when `None`). With
+    /// `require_f64`, only adapters offering `SHADER_F64` qualify.
+    pub fn new(options: GpuOptions, require_f64: bool) -> Result<Self> {
+        if !pipeline::WORKGROUP_SIZES.contains(&options.workgroup_size) {
+            return Err(Error::invalid(
+                "workgroup_size",
+                options.workgroup_size,
+                format!("one of {:?}", pipeline::WORKGROUP_SIZES),
+            ));
+        }
+        if options.periods_per_dispatch == Some(0) || options.max_batch == Some(0) {
+            return Err(Error::invalid(
+                "periods_per_dispatch / max_batch",
+                0,
+                ">= 1",
+            ));
+        }
+        let ctx = GpuContext::open(options.adapter.as_deref(), require_f64)?;
+        Ok(GpuBackend {
+            ctx,
+            options,
+            pipelines: Mutex::new(HashMap::new()),
+        })
+    }
+
+    /// The adapter this backend runs on.
+    pub fn adapter(&self) -> &AdapterSummary {
+        &self.ctx.adapter
+    }
+
+    /// True when f64 integration is available here.
+    pub fn supports_f64(&self) -> bool {
+        self.ctx.has_f64()
+    }
+
+    /// Build (or reuse) the pipeline for `variant`.
+    fn pipeline(&self, variant: Variant) -> Result<std::sync::Arc<EnsemblePipeline>> {
+        let mut map = self.pipelines.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some(p) = map.get(&variant.key()) {
+            return Ok(p.clone());
+        }
+        let p = std::sync::Arc::new(EnsemblePipeline::new(&self.ctx, variant)?);
+        map.insert(variant.key(), p.clone());
+        Ok(p)
+    }
+
+    /// Compile the shader variant a problem with these settings needs, so that shader errors
+    /// show up before any work (used by backend selection).
+    pub fn prepare(&self, precision: Precision, lyapunov: bool) -> Result<()> {
+        self.pipeline(Variant {
+            precision,
+            lyapunov,
+            workgroup_size: self.options.workgroup_size,
+        })
+        .map(|_| ())
+    }
+
+    fn solve_typed<T: Scalar>(
+        &self,
+        problem: &EnsembleProblem,
+        progress: Progress,
+    ) -> Result<EnsembleSolution> {
+        let s = &problem.settings;
+        let n_total = problem.len();
+        let pp = s.poincare_points as usize;
+        let sl = s.series_len();
+        let mut sol = EnsembleSolution {
+            len: n_total,
+            poincare_points: pp,
+            poincare: vec![0.0; n_total * pp * 2],
+            series_len: sl,
+            series: vec![0.0; n_total * sl],
+            lyapunov_log_sum: vec![0.0; n_total],
+            lyapunov_periods: if s.lyapunov { s.recorded_periods() } else { 0 },
+            final_state: vec![[0.0, 0.0]; n_total],
+            status: vec![TrajectoryStatus::Finished; n_total],
+        };
+        if n_total == 0 {
+            return Ok(sol);
+        }
+        let wg = self.options.workgroup_size;
+        let pipe = self.pipeline(Variant {
+            precision: s.precision,
+            lyapunov: s.lyapunov,
+            workgroup_size: wg,
+        })?;
+        let per = PerTrajectoryBytes::of::<T>(problem);
+        let mut cap = max_batch(&self.ctx.limits, per, wg);
+        if let Some(m) = self.options.max_batch {
+            cap = cap.min(m);
+        }
+        if cap == 0 {
+            return Err(Error::invalid(
+                "poincare_points / series",
+                format!("{} bytes per trajectory", per.readback()),
+                format!(
+                    "a single trajectory within the limits of {}",
+                    self.ctx.adapter.label()
+                ),
+            ));
+        }
+        let cap = cap.min(n_total as u64);
+        let bufs = BatchBuffers::new::<T>(&self.ctx, problem, cap)?;
+        let bind = self.ctx.scoped("binding batch buffers", || {
+            bufs.bind_group(&self.ctx, &pipe.layout)
+        })?;
+
+        let steps = s.steps_per_period;
+        let mut done: u64 = 0;
+        for start in (0..n_total).step_by(cap as usize) {
+            let end = (start + cap as usize).min(n_total);
+            let n = (end - start) as u64;
+            let packed = buffers::pack_trajectories::<T>(&problem.trajectories[start..end], steps);
+            self.ctx.queue.write_buffer(&bufs.params, 0, &packed);
+            let ppd = match self.options.periods_per_dispatch {
+                Some(p) => p,
+                None => (DISPATCH_TRAJECTORY_STEPS / (n * steps as u64)).clamp(1, s.periods as u64)
+                    as u32,
+            };
+            self.run_batch::<T>(problem, &pipe, &bufs, &bind, n, ppd, done, progress)?;
+            self.read_batch::<T>(problem, &bufs, start, n, &mut sol)?;
+            done += n * s.periods as u64;
+        }
+        Ok(sol)
+    }
+
+    /// Integrate one batch of `n` trajectories through all periods, `ppd` periods per
+    /// dispatch, keeping at most two submissions in flight.
+    #[allow(clippy::too_many_arguments)]
+    fn run_batch<T: Scalar>(
+        &self,
+        problem: &EnsembleProblem,
+        pipe: &EnsemblePipeline,
+        bufs: &BatchBuffers,
+        bind: &wgpu::BindGroup,
+        n: u64,
+        ppd: u32,
+        done_before: u64,
+        progress: Progress,
+    ) -> Result<()> {
+        let s = &problem.settings;
+        let ssp = s.series_samples_per_period;
+        let groups = n.div_ceil(pipe.variant.workgroup_size as u64) as u32;
+        let mut pending: Option<(wgpu::SubmissionIndex, u32)> = None;
+        let mut begin = 0u32;
+        while begin < s.periods {
+            let end = begin.saturating_add(ppd).min(s.periods);
+            let u = DispatchUniform {
+                period_begin: begin,
+                period_end: end,
+                transient: s.transient,
+                poincare_first: s.periods - s.poincare_points,
+                poincare_points: s.poincare_points,
+                series_first: s.periods - s.series_periods,
+                series_ssp: if s.series_periods > 0 { ssp } else { 0 },
+                series_stride: if ssp > 0 && s.series_periods > 0 {
+                    s.steps_per_period / ssp
+                } else {
+                    s.steps_per_period
+                },
+                steps: s.steps_per_period,
+                n: n as u32,
+                series_len: s.series_len() as u32,
+                init: (begin == 0) as u32,
+                bound: s.divergence_bound,
+            };
+            self.ctx
+                .queue
+                .write_buffer(&bufs.uniform, 0, &u.pack::<T>());
+            let mut enc = self
+                .ctx
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("gearwear periods"),
+                });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                    label: Some("gearwear rk4"),
+                    timestamp_writes: None,
+                });
+                pass.set_pipeline(&pipe.pipeline);
+                pass.set_bind_group(0, bind, &[]);
+                pass.dispatch_workgroups(groups, 1, 1);
+            }
+            let idx = self.ctx.queue.submit([enc.finish()]);
+            if let Some((prev, prev_end)) = pending.take() {
+                self.ctx.wait(prev, self.options.dispatch_timeout)?;
+                progress(done_before + n * prev_end as u64);
+            }
+            pending = Some((idx, end));
+            begin = end;
+        }
+        if let Some((prev, prev_end)) = pending {
+            self.ctx.wait(prev, self.options.dispatch_timeout)?;
+            progress(done_before + n * prev_end as u64);
+        }
+        Ok(())
+    }
+
+    /// Copy a finished batch's results into the staging buffer, map it and convert into `sol`
+    /// at trajectories `start..start + n`.
+    fn read_batch<T: Scalar>(
+        &self,
+        problem: &EnsembleProblem,
+        bufs: &BatchBuffers,
+        start: usize,
+        n: u64,
+        sol: &mut EnsembleSolution,
+    ) -> Result<()> {
+        let per = bufs.per;
+        let (state_b, poin_b, ser_b) = (n * per.state, n * per.poincare, n * per.series);
+        let mut enc = self
+            .ctx
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("gearwear readback"),
+            });
+        enc.copy_buffer_to_buffer(&bufs.state, 0, &bufs.staging, 0, state_b);
+        if poin_b > 0 {
+            enc.copy_buffer_to_buffer(&bufs.poincare, 0, &bufs.staging, state_b, poin_b);
+        }
+        if ser_b > 0 {
+            enc.copy_buffer_to_buffer(&bufs.series, 0, &bufs.staging, state_b + poin_b, ser_b);
+        }
+        let idx = self.ctx.queue.submit([enc.finish()]);
+        let total = state_b + poin_b + ser_b;
+        let slice = bufs.staging.slice(0..total);
+        let mapped: std::sync::Arc<Mutex<Option<std::result::Result<(), wgpu::BufferAsyncError>>>> =
+            Default::default();
+        let m2 = mapped.clone();
+        slice.map_async(wgpu::MapMode::Read, move |r| {
+            *m2.lock().unwrap_or_else(|p| p.into_inner()) = Some(r);
+        });
+        self.ctx.wait(idx, self.options.dispatch_timeout)?;
+        // The map callback runs during a poll after the copy; poll until it has.
+        let deadline = std::time::Instant::now() + self.options.dispatch_timeout;
+        loop {
+            if let Some(r) = mapped.lock().unwrap_or_else(|p| p.into_inner()).take() {
+                r.map_err(|e| Error::Gpu(format!("mapping the results failed: {e}")))?;
+                break;
+            }
+            if std::time::Instant::now() > deadline {
+                return Err(Error::Gpu("mapping the results timed out".into()));
+            }
+            self.ctx
+                .device
+                .poll(wgpu::PollType::Wait {
+                    submission_index: None,
+                    timeout: Some(Duration::from_millis(100)),
+                })
+                .map_err(|e| Error::Gpu(format!("polling for the results failed: {e}")))?;
+            self.ctx.check()?;
+        }
+        {
+            let view = slice
+                .get_mapped_range()
+                .map_err(|e| Error::Gpu(format!("reading the results failed: {e}")))?;
+            let bytes: &[u8] = &view;
+            convert::<T>(problem, bytes, per, start, n as usize, sol);
+        }
+        bufs.staging.unmap();
+        Ok(())
+    }
+}
+
+fn read<T: Scalar>(bytes: &[u8], offset: usize) -> f64 {
+    let v: T = bytemuck::pod_read_unaligned(&bytes[offset..offset + T::SIZE]);
+    v.to_f64()
+}
+
+/// Fill `sol` for trajectories `start..start + n` from the staging bytes. A trajectory the
+/// shader marked diverged, or one with any non-finite value left in its results, is
+/// `Diverged` with every entry zero (nothing non-finite is returned).
+fn convert<T: Scalar>(
+    problem: &EnsembleProblem,
+    bytes: &[u8],
+    per: PerTrajectoryBytes,
+    start: usize,
+    n: usize,
+    sol: &mut EnsembleSolution,
+) {
+    let s = &problem.settings;
+    let pp = s.poincare_points as usize;
+    let sl = s.series_len();
+    let state_base = 0usize;
+    let poin_base = n * per.state as usize;
+    let ser_base = poin_base + n * per.poincare as usize;
+    for k in 0..n {
+        let i = start + k;
+        let so = state_base + k * per.state as usize;
+        let status = u32::from_le_bytes(
+            bytes[so + 5 * T::SIZE..so + 5 * T::SIZE + 4]
+                .try_into()
+                .unwrap_or([1, 0, 0, 0]),
+        );
+        let x = read::<T>(bytes, so);
+        let v = read::<T>(bytes, so + T::SIZE);
+        let log_sum = read::<T>(bytes, so + 4 * T::SIZE);
+        let p_dst = &mut sol.poincare[i * pp * 2..(i + 1) * pp * 2];
+        for (j, d) in p_dst.iter_mut().enumerate() {
+            *d = read::<T>(bytes, poin_base + (k * pp * 2 + j) * T::SIZE);
+        }
+        let s_dst = &mut sol.series[i * sl..(i + 1) * sl];
+        for (j, d) in s_dst.iter_mut().enumerate() {
+            *d = read::<T>(bytes, ser_base + (k * sl + j) * T::SIZE);
+        }
+        let finite = x.is_finite()
+            && v.is_finite()
+            && log_sum.is_finite()
+            && p_dst.iter().all(|a| a.is_finite())
+            && s_dst.iter().all(|a| a.is_finite());
+        if status == 0 && finite {
+            sol.final_state[i] = [x, v];
+            sol.lyapunov_log_sum[i] = if s.lyapunov { log_sum } else { 0.0 };
+            sol.status[i] = TrajectoryStatus::Finished;
+        } else {
+            p_dst.fill(0.0);
+            s_dst.fill(0.0);
+            sol.final_state[i] = [0.0, 0.0];
+            sol.lyapunov_log_sum[i] = 0.0;
+            sol.status[i] = TrajectoryStatus::Diverged;
+        }
+    }
+}
+
+impl Backend for GpuBackend {
+    fn name(&self) -> String {
+        format!("gpu: {}", self.ctx.adapter.label())
+    }
+
+    fn solve(&self, problem: &EnsembleProblem, progress: Progress) -> Result<EnsembleSolution> {
+        problem.validate()?;
+        if problem.len() > u32::MAX as usize {
+            return Err(Error::invalid(
+                "trajectories",
+                problem.len(),
+                format!("at most {} per solve", u32::MAX),
+            ));
+        }
+        self.ctx.check()?;
+        match problem.settings.precision {
+            Precision::F32 => self.solve_typed::<f32>(problem, progress),
+            Precision::F64 => {
+                if !self.ctx.has_f64() {
+                    return Err(Error::Gpu(format!(
+                        "{} does not offer SHADER_F64; use --precision f32 or --backend cpu",
+                        self.ctx.adapter.label()
+                    )));
+                }
+                self.solve_typed::<f64>(problem, progress)
+            }
+        }
+    }
+}
