@@ -10,18 +10,28 @@
 //
 // One source for both precisions: the host replaces the three `const`/`alias` lines marked
 // GEARWEAR-SUBST below (the scalar type, the workgroup size and the Lyapunov switch) before
-// compiling. Every arithmetic operation below mirrors `crate::dynamics::rk4` in the same order.
+// compiling. Every arithmetic operation below mirrors `crate::dynamics::rk4` (THE definition
+// of one step) in the same order: `madd(a, b, c)` is `a * b + c` with two roundings in f32 and
+// the fused, singly rounded `fma` in f64.
 
 alias T = f32; // GEARWEAR-SUBST scalar
 const WG: u32 = 64u; // GEARWEAR-SUBST workgroup
 const LYAP: bool = true; // GEARWEAR-SUBST lyapunov
+const FUSED: bool = false; // GEARWEAR-SUBST fused
+
+fn madd(a: T, b: T, c: T) -> T {
+    if (FUSED) {
+        return fma(a, b, c);
+    }
+    return a * b + c;
+}
 
 // Per-trajectory constants, prepared on the host in f64 and rounded once to T
-// (`buffers::GpuTrajectory`).
+// (`rk4::StepParams::from_trajectory`, packed by `buffers::pack_trajectories`).
 struct Trajectory {
     load: T,      // F_m
-    two_xi: T,    // 2 xi
-    amp: T,       // f_h w^2
+    neg_two_xi: T, // -(2 xi)
+    fh_w2: T,     // f_h w^2
     backlash: T,  // b
     h: T,         // RK4 step T/S = 2 pi / (w S)
     half_h: T,    // h / 2
@@ -31,6 +41,7 @@ struct Trajectory {
     table: u32,   // offset of this trajectory's stiffness table in `kbar` (state * (2S + 1))
     _pad0: u32,
     _pad1: u32,
+    _pad2: u32,
 }
 
 // Integration state kept on the GPU between dispatches.
@@ -70,15 +81,24 @@ struct Dispatch {
 @group(0) @binding(5) var<storage, read_write> poincare: array<T>;
 @group(0) @binding(6) var<storage, read_write> series: array<T>;
 
-// Right-hand side of v' for load-plus-excitation `ff` and stiffness `kk`: the backlash is a
-// clamp, not a branch, so the SIMD lanes of a workgroup never diverge here.
-fn accel(x: T, v: T, kk: T, ff: T, b: T, two_xi: T) -> T {
-    return ff - two_xi * v - kk * (x - clamp(x, -b, b));
+// The backlash (dead zone) f(x) = x - min(max(x, -b), b), as `rk4::dead_zone`; a select, not
+// a branch, so the SIMD lanes of a workgroup never diverge here.
+fn dead_zone(x: T, b: T) -> T {
+    let nb = -b;
+    let lo = select(nb, x, x > nb);
+    let c = select(b, lo, lo < b);
+    return x - c;
 }
 
-// f'(x) of the backlash: 1 outside the dead zone, 0 inside (a select, not a branch).
-fn slope(x: T, b: T) -> T {
-    return select(T(0.0), T(1.0), abs(x) > b);
+// x'' = g - 2 xi v - kbar f(x) at one stage, `g = F_m + f_h w^2 cos` (as `rk4::accel`).
+fn accel(f: T, v: T, g: T, k: T, nc2: T) -> T {
+    return madd(-k, f, madd(nc2, v, g));
+}
+
+// Tangent: dv' = -2 xi dv - kbar f'(x) dx, f'(x) = (f(x) != 0) (as `rk4::tangent_accel`).
+fn tangent_accel(f: T, dx: T, dv: T, k: T, nc2: T) -> T {
+    let ks = select(T(0.0), k, f != T(0.0));
+    return madd(-ks, dx, nc2 * dv);
 }
 
 // True when `x` is NaN or infinite (checked on the exponent bits, which fast-math cannot fold).
@@ -117,7 +137,9 @@ fn ln_t(n: T) -> T {
     term = T(1.0) / T(5.0) + s2 * term;
     term = T(1.0) / T(3.0) + s2 * term;
     term = T(1.0) + s2 * term;
-    return T(e) * T(0.69314718055994530942) + T(2.0) * s * term;
+    // ln 2 split (Cody-Waite): e * LN2_HI is exact in f32 and f64 for |e| <= 127.
+    let fe = T(e);
+    return fe * T(0.693145751953125) + (fe * T(1.4286068203094172321e-6) + T(2.0) * s * term);
 }
 
 @compute @workgroup_size(WG)
@@ -143,7 +165,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
     var log_sum = st.log_sum;
     var status = 0u;
     let b = p.backlash;
-    let two_xi = p.two_xi;
+    let nc2 = p.neg_two_xi;
     let h = p.h;
     let hh = p.half_h;
     let h6 = p.sixth_h;
@@ -155,7 +177,7 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         let stride = select(s_steps, d.series_stride, in_series);
         let series_base = i * d.series_len + (period - d.series_first) * d.series_ssp;
         var k0 = kbar[base];
-        var f0 = p.load + p.amp * forcing[0];
+        var g0 = madd(p.fh_w2, forcing[0], p.load);
         var sample = 0u;
         for (var block = 0u; block < s_steps; block = block + stride) {
             if (in_series) {
@@ -166,65 +188,70 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                 let j = 2u * m;
                 let k1 = kbar[base + j + 1u];
                 let k2 = kbar[base + j + 2u];
-                let f1 = p.load + p.amp * forcing[j + 1u];
-                let f2 = p.load + p.amp * forcing[j + 2u];
+                let g1 = madd(p.fh_w2, forcing[j + 1u], p.load);
+                let g2 = madd(p.fh_w2, forcing[j + 2u], p.load);
 
                 // Stage 1 at (x, v), node 2m.
-                let a1 = accel(x, v, k0, f0, b, two_xi);
-                // Stage 2 at the midpoint, node 2m+1.
-                let x2 = x + hh * v;
-                let v2 = v + hh * a1;
-                let a2 = accel(x2, v2, k1, f1, b, two_xi);
-                // Stage 3 at the midpoint, node 2m+1.
-                let x3 = x + hh * v2;
-                let v3 = v + hh * a2;
-                let a3 = accel(x3, v3, k1, f1, b, two_xi);
+                let f1 = dead_zone(x, b);
+                let a1 = accel(f1, v, g0, k0, nc2);
+                // Stages 2 and 3 at the midpoint, node 2m+1.
+                let x2 = madd(hh, v, x);
+                let v2 = madd(hh, a1, v);
+                let f2 = dead_zone(x2, b);
+                let a2 = accel(f2, v2, g1, k1, nc2);
+                let x3 = madd(hh, v2, x);
+                let v3 = madd(hh, a2, v);
+                let f3 = dead_zone(x3, b);
+                let a3 = accel(f3, v3, g1, k1, nc2);
                 // Stage 4 at the end, node 2m+2.
-                let x4 = x + h * v3;
-                let v4 = v + h * a3;
-                let a4 = accel(x4, v4, k2, f2, b, two_xi);
+                let x4 = madd(h, v3, x);
+                let v4 = madd(h, a3, v);
+                let f4 = dead_zone(x4, b);
+                let a4 = accel(f4, v4, g2, k2, nc2);
 
                 if (LYAP) {
-                    let g1 = k0 * slope(x, b);
-                    let g2 = k1 * slope(x2, b);
-                    let g3 = k1 * slope(x3, b);
-                    let g4 = k2 * slope(x4, b);
-                    let e1 = -two_xi * dv - g1 * dx;
-                    let dx2 = dx + hh * dv;
-                    let dv2 = dv + hh * e1;
-                    let e2 = -two_xi * dv2 - g2 * dx2;
-                    let dx3 = dx + hh * dv2;
-                    let dv3 = dv + hh * e2;
-                    let e3 = -two_xi * dv3 - g3 * dx3;
-                    let dx4 = dx + h * dv3;
-                    let dv4 = dv + h * e3;
-                    let e4 = -two_xi * dv4 - g4 * dx4;
-                    dx = dx + h6 * (dv + T(2.0) * (dv2 + dv3) + dv4);
-                    dv = dv + h6 * (e1 + T(2.0) * (e2 + e3) + e4);
+                    let da1 = tangent_accel(f1, dx, dv, k0, nc2);
+                    let dx2 = madd(hh, dv, dx);
+                    let dv2 = madd(hh, da1, dv);
+                    let da2 = tangent_accel(f2, dx2, dv2, k1, nc2);
+                    let dx3 = madd(hh, dv2, dx);
+                    let dv3 = madd(hh, da2, dv);
+                    let da3 = tangent_accel(f3, dx3, dv3, k1, nc2);
+                    let dx4 = madd(h, dv3, dx);
+                    let dv4 = madd(h, da3, dv);
+                    let da4 = tangent_accel(f4, dx4, dv4, k2, nc2);
+                    let sdx = madd(T(2.0), dv2 + dv3, dv) + dv4;
+                    let sdv = madd(T(2.0), da2 + da3, da1) + da4;
+                    dx = madd(h6, sdx, dx);
+                    dv = madd(h6, sdv, dv);
                 }
 
-                x = x + h6 * (v + T(2.0) * (v2 + v3) + v4);
-                v = v + h6 * (a1 + T(2.0) * (a2 + a3) + a4);
+                let sx = madd(T(2.0), v2 + v3, v) + v4;
+                let sv = madd(T(2.0), a2 + a3, a1) + a4;
+                x = madd(h6, sx, x);
+                v = madd(h6, sv, v);
                 k0 = k2;
-                f0 = f2;
+                g0 = g2;
             }
         }
 
-        // End of the period: tau = (period + 1) T.
-        var tangent_bad = false;
+        // End of the period, tau = (period + 1) T: divergence first, then the tangent's
+        // renormalisation (the order of `backend::cpu`).
+        if (non_finite(x) || non_finite(v) || !(abs(x) <= d.bound) || !(abs(v) <= d.bound)) {
+            status = 1u;
+            break;
+        }
         if (LYAP) {
-            let norm = sqrt(dx * dx + dv * dv);
-            tangent_bad = non_finite(norm) || !(norm > T(0.0));
+            let norm = sqrt(madd(dx, dx, dv * dv));
+            if (non_finite(norm) || !(norm > T(0.0))) {
+                status = 1u;
+                break;
+            }
             dx = dx / norm;
             dv = dv / norm;
             if (period >= d.transient) {
                 log_sum = log_sum + ln_t(norm);
             }
-        }
-        if (non_finite(x) || non_finite(v) || !(abs(x) <= d.bound) || !(abs(v) <= d.bound)
-            || tangent_bad || non_finite(log_sum)) {
-            status = 1u;
-            break;
         }
         if (period >= d.poincare_first) {
             let k = (i * d.poincare_points + (period - d.poincare_first)) * 2u;

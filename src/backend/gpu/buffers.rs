@@ -9,6 +9,7 @@
 //! - `Dispatch` (uniform): 12 u32 + 1 scalar, written into 64 bytes.
 
 use super::context::GpuContext;
+use crate::dynamics::rk4::StepParams;
 use crate::dynamics::{forcing_nodes, EnsembleProblem, TrajectoryParams};
 use crate::error::{Error, Result};
 
@@ -55,18 +56,19 @@ pub fn state_stride<T: Scalar>() -> usize {
 /// Bytes of the `Dispatch` uniform.
 pub const DISPATCH_BYTES: usize = 64;
 
-/// Per-trajectory constants in the shader's precision, derived in f64 and rounded once:
-/// `load`, `2 xi`, `f_h w^2`, `b`, `h = 2 pi / (w S)`, `h/2`, `h/6`, `x0`, `v0`.
+/// Per-trajectory constants in the order of the shader's `Trajectory` record: `load`,
+/// `-(2 xi)`, `f_h w^2`, `b`, `h`, `h/2`, `h/6`, `x0`, `v0` — the f64 values of
+/// [`StepParams::from_trajectory`] (THE step constants), rounded once to the shader's type.
 pub fn trajectory_constants(p: &TrajectoryParams, steps_per_period: u32) -> [f64; 9] {
-    let h = p.mesh_period_tau() / steps_per_period as f64;
+    let c = StepParams::<f64>::from_trajectory(p, steps_per_period);
     [
-        p.load,
-        2.0 * p.damping,
-        p.fh * p.omega * p.omega,
-        p.backlash,
-        h,
-        0.5 * h,
-        h / 6.0,
+        c.load,
+        c.neg_two_xi,
+        c.fh_w2,
+        c.backlash,
+        c.h,
+        c.h_half,
+        c.h_sixth,
         p.x0,
         p.v0,
     ]
@@ -384,7 +386,7 @@ mod tests {
     fn constants_are_derived_in_f64() {
         let p = TrajectoryParams::study_light_load();
         let c = trajectory_constants(&p, 128);
-        assert_eq!(c[1], 0.1);
+        assert_eq!(c[1], -0.1);
         assert!((c[4] - std::f64::consts::TAU / 128.0).abs() < 1e-16);
         assert_eq!(c[5], c[4] / 2.0);
         let packed = pack_trajectories::<f32>(&[p], 128);

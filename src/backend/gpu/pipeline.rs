@@ -1,6 +1,6 @@
 //! The compute pipeline: one WGSL source (`shaders/ensemble.wgsl`), specialised by text
-//! substitution of three marked lines — the scalar type alias (`f32` or `f64`), the workgroup
-//! size and the Lyapunov switch — so both precisions run the very same code.
+//! substitution of four marked lines — the scalar type alias (`f32` or `f64`), fused
+//! multiply-add (f64 only, as `rk4::Real::madd`), the workgroup size and the Lyapunov switch — so both precisions run the very same code.
 
 use super::context::GpuContext;
 use crate::dynamics::Precision;
@@ -57,6 +57,12 @@ pub fn shader_source(variant: Variant) -> Result<String> {
         } else if line.ends_with("// GEARWEAR-SUBST workgroup") {
             out.push_str(&format!("const WG: u32 = {}u;", variant.workgroup_size));
             replaced += 1;
+        } else if line.ends_with("// GEARWEAR-SUBST fused") {
+            out.push_str(&format!(
+                "const FUSED: bool = {};",
+                variant.precision == Precision::F64
+            ));
+            replaced += 1;
         } else if line.ends_with("// GEARWEAR-SUBST lyapunov") {
             out.push_str(&format!("const LYAP: bool = {};", variant.lyapunov));
             replaced += 1;
@@ -65,9 +71,9 @@ pub fn shader_source(variant: Variant) -> Result<String> {
         }
         out.push('\n');
     }
-    if replaced != 3 {
+    if replaced != 4 {
         return Err(Error::Gpu(format!(
-            "shaders/ensemble.wgsl: expected 3 GEARWEAR-SUBST lines, found {replaced}"
+            "shaders/ensemble.wgsl: expected 4 GEARWEAR-SUBST lines, found {replaced}"
         )));
     }
     Ok(out)
@@ -179,6 +185,7 @@ mod tests {
         assert!(s.contains("alias T = f64;"));
         assert!(s.contains("const WG: u32 = 128u;"));
         assert!(s.contains("const LYAP: bool = false;"));
+        assert!(s.contains("const FUSED: bool = true;"));
         assert!(!s.contains("alias T = f32;"));
         assert_eq!(s.lines().count(), ENSEMBLE_WGSL.lines().count());
     }
