@@ -2,56 +2,59 @@
 //
 //   x'' + 2 xi x' + kbar(tau) f(x) = F_m + f_h w^2 cos(w tau + psi),  f(x) = x - clamp(x, -b, b)
 //
-// (physics.md §5), one invocation per trajectory, the state in registers. The phase is the
-// integer step index: step n (n = step within the period) uses the node tables at 2n, 2n+1,
-// 2n+2; there is no time variable and no trigonometry in the loop. Lyapunov: the tangent
-// (dx, dv) of d'' + 2 xi d' + kbar f'(x) d = 0 is integrated by the same RK4 step beside the
-// state, renormalised at the end of every period.
+// (physics.md §5). The state lives in registers. The phase is the integer step index: step m of
+// a period uses the node tables at 2m, 2m+1, 2m+2; there is no time variable and no
+// trigonometry in the loop. Lyapunov: the tangent (dx, dv) of d'' + 2 xi d' + kbar f'(x) d = 0
+// is integrated by the same RK4 step beside the state and renormalised every period.
 //
-// One source for both precisions: the host replaces the three `const`/`alias` lines marked
-// GEARWEAR-SUBST below (the scalar type, the workgroup size and the Lyapunov switch) before
-// compiling. Every arithmetic operation below mirrors `crate::dynamics::rk4` (THE definition
-// of one step) in the same order: `madd(a, b, c)` is `a * b + c` with two roundings in f32 and
-// the fused, singly rounded `fma` in f64.
+// One source for every variant: the host replaces the lines marked GEARWEAR-SUBST below
+// before compiling (`backend::gpu::pipeline::shader_source`):
+// - `T`, the scalar type (f32 or f64) and `FUSED` (madd fused in f64 only);
+// - `LANES` trajectories per invocation and the vector aliases `V` (LANES x T), `VU`, `VF`,
+//   `VI`, `VB`, plus `kload`, the per-lane gather from the stiffness table. With LANES = 1 the
+//   aliases are scalars: one invocation per trajectory (what real GPUs get). On a CPU adapter
+//   (lavapipe) each invocation is one SIMD lane and one RK4 step is a long dependency chain,
+//   so LANES = 2 or 4 gives the core independent chains to overlap;
+// - `WG`, the workgroup size, and `LYAP`, the tangent switch.
+//
+// Every arithmetic operation mirrors `crate::dynamics::rk4` (THE definition of one step) in
+// the same order: `madd(a, b, c)` is `a * b + c` with two roundings in f32, the fused `fma`
+// in f64. Lane l of invocation g is trajectory slot g * LANES + l; buffers of per-trajectory
+// values are lane-interleaved (`backend::gpu::buffers`).
 
 alias T = f32; // GEARWEAR-SUBST scalar
+const FUSED: bool = false; // GEARWEAR-SUBST fused
+const LANES: u32 = 1u; // GEARWEAR-SUBST lanes
+alias V = f32; // GEARWEAR-SUBST vector
+alias VU = u32; // GEARWEAR-SUBST vector-u32
+alias VF = f32; // GEARWEAR-SUBST vector-f32
+alias VI = i32; // GEARWEAR-SUBST vector-i32
+alias VB = bool; // GEARWEAR-SUBST vector-bool
 const WG: u32 = 64u; // GEARWEAR-SUBST workgroup
 const LYAP: bool = true; // GEARWEAR-SUBST lyapunov
-const FUSED: bool = false; // GEARWEAR-SUBST fused
-
-fn madd(a: T, b: T, c: T) -> T {
-    if (FUSED) {
-        return fma(a, b, c);
-    }
-    return a * b + c;
-}
 
 // Per-trajectory constants, prepared on the host in f64 and rounded once to T
 // (`rk4::StepParams::from_trajectory`, packed by `buffers::pack_trajectories`).
 struct Trajectory {
-    load: T,      // F_m
-    neg_two_xi: T, // -(2 xi)
-    fh_w2: T,     // f_h w^2
-    backlash: T,  // b
-    h: T,         // RK4 step T/S = 2 pi / (w S)
-    half_h: T,    // h / 2
-    sixth_h: T,   // h / 6
-    x0: T,
-    v0: T,
-    table: u32,   // offset of this trajectory's stiffness table in `kbar` (state * (2S + 1))
-    _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
+    load: V,       // F_m
+    neg_two_xi: V, // -(2 xi)
+    fh_w2: V,      // f_h w^2
+    backlash: V,   // b
+    h: V,          // RK4 step T/S = 2 pi / (w S)
+    half_h: V,     // h / 2
+    sixth_h: V,    // h / 6
+    x0: V,
+    v0: V,
 }
 
-// Integration state kept on the GPU between dispatches.
+// Integration state kept on the device between dispatches.
 struct State {
-    x: T,
-    v: T,
-    dx: T,
-    dv: T,
-    log_sum: T,
-    status: u32, // 0 running, 1 diverged
+    x: V,
+    v: V,
+    dx: V,
+    dv: V,
+    log_sum: V,
+    status: V, // 0 running, 1 diverged (sticky)
 }
 
 // What one dispatch does (rewritten by the host before every submission).
@@ -65,11 +68,14 @@ struct Dispatch {
     series_ssp: u32,       // samples per period (0: no series)
     series_stride: u32,    // S / ssp steps between samples (S when no series)
     steps: u32,            // S
-    n: u32,                // trajectories in this batch
+    groups: u32,           // invocations with work (ceil(trajectories / LANES))
     series_len: u32,       // ssp * series_periods
     init: u32,             // 1 on the first dispatch of a batch: start from (x0, v0)
     bound: T,              // divergence bound on |x| and |v|
 }
+
+// Marks a workgroup whose lanes use more than one stiffness table.
+const MIXED: u32 = 0xffffffffu;
 
 @group(0) @binding(0) var<uniform> d: Dispatch;
 @group(0) @binding(1) var<storage, read> traj: array<Trajectory>;
@@ -78,12 +84,29 @@ struct Dispatch {
 // cos(2 pi j / (2S) + psi) at the same 2S + 1 nodes.
 @group(0) @binding(3) var<storage, read> forcing: array<T>;
 @group(0) @binding(4) var<storage, read_write> state: array<State>;
-@group(0) @binding(5) var<storage, read_write> poincare: array<T>;
-@group(0) @binding(6) var<storage, read_write> series: array<T>;
+@group(0) @binding(5) var<storage, read_write> poincare: array<V>;
+@group(0) @binding(6) var<storage, read_write> series: array<V>;
+// Offset of each lane's stiffness table in `kbar`.
+@group(0) @binding(7) var<storage, read> tables: array<VU>;
+// Per workgroup: the table offset when every lane of the workgroup shares it, else MIXED.
+// With one table the loads are uniform across the SIMD lanes (no gather).
+@group(0) @binding(8) var<storage, read> workgroup_table: array<u32>;
 
-// The backlash (dead zone) f(x) = x - min(max(x, -b), b), as `rk4::dead_zone`; a select, not
-// a branch, so the SIMD lanes of a workgroup never diverge here.
-fn dead_zone(x: T, b: T) -> T {
+fn madd(a: V, b: V, c: V) -> V {
+    if (FUSED) {
+        return fma(a, b, c);
+    }
+    return a * b + c;
+}
+
+// The per-lane gather kbar[base + j] (generated for LANES by the host).
+fn kload(base: VU, j: u32) -> V {
+    return kbar[base + j]; // GEARWEAR-SUBST kload
+}
+
+// The backlash (dead zone) f(x) = x - min(max(x, -b), b), as `rk4::dead_zone`; selects, not
+// branches, so the SIMD lanes never diverge here.
+fn dead_zone(x: V, b: V) -> V {
     let nb = -b;
     let lo = select(nb, x, x > nb);
     let c = select(b, lo, lo < b);
@@ -91,93 +114,92 @@ fn dead_zone(x: T, b: T) -> T {
 }
 
 // x'' = g - 2 xi v - kbar f(x) at one stage, `g = F_m + f_h w^2 cos` (as `rk4::accel`).
-fn accel(f: T, v: T, g: T, k: T, nc2: T) -> T {
+fn accel(f: V, v: V, g: V, k: V, nc2: V) -> V {
     return madd(-k, f, madd(nc2, v, g));
 }
 
 // Tangent: dv' = -2 xi dv - kbar f'(x) dx, f'(x) = (f(x) != 0) (as `rk4::tangent_accel`).
-fn tangent_accel(f: T, dx: T, dv: T, k: T, nc2: T) -> T {
-    let ks = select(T(0.0), k, f != T(0.0));
+fn tangent_accel(f: V, dx: V, dv: V, k: V, nc2: V) -> V {
+    let ks = select(V(0.0), k, f != V(0.0));
     return madd(-ks, dx, nc2 * dv);
 }
 
-// True when `x` is NaN or infinite (checked on the exponent bits, which fast-math cannot fold).
-fn non_finite(x: T) -> bool {
-    return (bitcast<u32>(f32(x)) & 0x7f800000u) == 0x7f800000u;
+// True where `x` is NaN or infinite (read from the exponent bits, which fast-math cannot fold).
+fn non_finite(x: V) -> VB {
+    return (bitcast<VU>(VF(x)) & VU(0x7f800000u)) == VU(0x7f800000u);
 }
 
 // Natural logarithm by exponent extraction and the atanh series, because Vulkan's Log has no
 // 64-bit form: n = m 2^e with m in [sqrt(1/2), sqrt(2)], ln n = e ln 2 + 2 atanh(s),
 // s = (m - 1)/(m + 1), |s| <= 0.172: thirteen odd terms reach 1e-17 relative. The exponent is
-// read from f32(n) (the tangent's growth over one period is far inside f32's range; a norm
-// outside it is caught as non-finite by the caller) and 2^-e is built exactly from its bits.
-// Same code in f32 and f64.
-fn ln_t(n: T) -> T {
-    let bits = bitcast<u32>(f32(n));
-    var e = i32((bits >> 23u) & 0xffu) - 127;
-    e = clamp(e, -126, 126);
-    let scale = bitcast<f32>(u32(127 - e) << 23u);
-    var m = n * T(scale);
-    if (m > T(1.41421356237309504880)) {
-        m = m * T(0.5);
-        e = e + 1;
-    }
-    let s = (m - T(1.0)) / (m + T(1.0));
+// read from f32(n) (a norm outside f32's range is caught as non-finite by the caller) and 2^-e
+// is built exactly from its bits. The same code in f32 and f64.
+fn ln_t(n: V) -> V {
+    let bits = bitcast<VU>(VF(n));
+    let e0 = clamp((bits >> VU(23u)) & VU(0xffu), VU(1u), VU(253u));
+    let scale = V(bitcast<VF>((VU(254u) - e0) << VU(23u))); // 2^(127 - e0)
+    let m0 = n * scale;
+    let big = m0 > V(1.41421356237309504880);
+    let m = select(m0, m0 * V(0.5), big);
+    let fe = V(bitcast<VI>(e0)) - V(127.0) + select(V(0.0), V(1.0), big);
+    let s = (m - V(1.0)) / (m + V(1.0));
     let s2 = s * s;
-    var term = T(1.0) / T(25.0);
-    term = T(1.0) / T(23.0) + s2 * term;
-    term = T(1.0) / T(21.0) + s2 * term;
-    term = T(1.0) / T(19.0) + s2 * term;
-    term = T(1.0) / T(17.0) + s2 * term;
-    term = T(1.0) / T(15.0) + s2 * term;
-    term = T(1.0) / T(13.0) + s2 * term;
-    term = T(1.0) / T(11.0) + s2 * term;
-    term = T(1.0) / T(9.0) + s2 * term;
-    term = T(1.0) / T(7.0) + s2 * term;
-    term = T(1.0) / T(5.0) + s2 * term;
-    term = T(1.0) / T(3.0) + s2 * term;
-    term = T(1.0) + s2 * term;
-    // ln 2 split (Cody-Waite): e * LN2_HI is exact in f32 and f64 for |e| <= 127.
-    let fe = T(e);
-    return fe * T(0.693145751953125) + (fe * T(1.4286068203094172321e-6) + T(2.0) * s * term);
+    var term = V(1.0) / V(25.0);
+    term = V(1.0) / V(23.0) + s2 * term;
+    term = V(1.0) / V(21.0) + s2 * term;
+    term = V(1.0) / V(19.0) + s2 * term;
+    term = V(1.0) / V(17.0) + s2 * term;
+    term = V(1.0) / V(15.0) + s2 * term;
+    term = V(1.0) / V(13.0) + s2 * term;
+    term = V(1.0) / V(11.0) + s2 * term;
+    term = V(1.0) / V(9.0) + s2 * term;
+    term = V(1.0) / V(7.0) + s2 * term;
+    term = V(1.0) / V(5.0) + s2 * term;
+    term = V(1.0) / V(3.0) + s2 * term;
+    term = V(1.0) + s2 * term;
+    // ln 2 split (Cody-Waite): fe * LN2_HI is exact in f32 and f64 for |fe| <= 127.
+    return fe * V(0.693145751953125) + (fe * V(1.4286068203094172321e-6) + V(2.0) * s * term);
 }
 
-@compute @workgroup_size(WG)
-fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let i = gid.x;
-    if (i >= d.n) {
-        return;
-    }
-    let p = traj[i];
+// Integrate invocation `g` from `d.period_begin` to `d.period_end`. `shared_table` selects
+// the stiffness loads: with `true` every lane reads `kbar[uni + j]` (one address for the whole
+// workgroup), with `false` each lane gathers from its own table `base`. The two calls below
+// pass a constant, so the compiler builds two specialised loops.
+fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
+    let p = traj[g];
     var st: State;
     if (d.init != 0u) {
-        st = State(p.x0, p.v0, T(1.0), T(0.0), T(0.0), 0u);
+        st = State(p.x0, p.v0, V(1.0), V(0.0), V(0.0), V(0.0));
     } else {
-        st = state[i];
-    }
-    if (st.status != 0u) {
-        return;
+        st = state[g];
     }
     var x = st.x;
     var v = st.v;
     var dx = st.dx;
     var dv = st.dv;
     var log_sum = st.log_sum;
-    var status = 0u;
+    var status = st.status;
+    if (all(status != V(0.0))) {
+        return;
+    }
     let b = p.backlash;
     let nc2 = p.neg_two_xi;
     let h = p.h;
     let hh = p.half_h;
     let h6 = p.sixth_h;
-    let base = p.table;
     let s_steps = d.steps;
 
     for (var period = d.period_begin; period < d.period_end; period = period + 1u) {
         let in_series = d.series_ssp != 0u && period >= d.series_first;
         let stride = select(s_steps, d.series_stride, in_series);
-        let series_base = i * d.series_len + (period - d.series_first) * d.series_ssp;
-        var k0 = kbar[base];
-        var g0 = madd(p.fh_w2, forcing[0], p.load);
+        let series_base = g * d.series_len + (period - d.series_first) * d.series_ssp;
+        var k0: V;
+        if (shared_table) {
+            k0 = V(kbar[uni]);
+        } else {
+            k0 = kload(base, 0u);
+        }
+        var g0 = madd(p.fh_w2, V(forcing[0]), p.load);
         var sample = 0u;
         for (var block = 0u; block < s_steps; block = block + stride) {
             if (in_series) {
@@ -186,10 +208,17 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
             }
             for (var m = block; m < block + stride; m = m + 1u) {
                 let j = 2u * m;
-                let k1 = kbar[base + j + 1u];
-                let k2 = kbar[base + j + 2u];
-                let g1 = madd(p.fh_w2, forcing[j + 1u], p.load);
-                let g2 = madd(p.fh_w2, forcing[j + 2u], p.load);
+                var k1: V;
+                var k2: V;
+                if (shared_table) {
+                    k1 = V(kbar[uni + j + 1u]);
+                    k2 = V(kbar[uni + j + 2u]);
+                } else {
+                    k1 = kload(base, j + 1u);
+                    k2 = kload(base, j + 2u);
+                }
+                let g1 = madd(p.fh_w2, V(forcing[j + 1u]), p.load);
+                let g2 = madd(p.fh_w2, V(forcing[j + 2u]), p.load);
 
                 // Stage 1 at (x, v), node 2m.
                 let f1 = dead_zone(x, b);
@@ -220,14 +249,14 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
                     let dx4 = madd(h, dv3, dx);
                     let dv4 = madd(h, da3, dv);
                     let da4 = tangent_accel(f4, dx4, dv4, k2, nc2);
-                    let sdx = madd(T(2.0), dv2 + dv3, dv) + dv4;
-                    let sdv = madd(T(2.0), da2 + da3, da1) + da4;
+                    let sdx = madd(V(2.0), dv2 + dv3, dv) + dv4;
+                    let sdv = madd(V(2.0), da2 + da3, da1) + da4;
                     dx = madd(h6, sdx, dx);
                     dv = madd(h6, sdv, dv);
                 }
 
-                let sx = madd(T(2.0), v2 + v3, v) + v4;
-                let sv = madd(T(2.0), a2 + a3, a1) + a4;
+                let sx = madd(V(2.0), v2 + v3, v) + v4;
+                let sv = madd(V(2.0), a2 + a3, a1) + a4;
                 x = madd(h6, sx, x);
                 v = madd(h6, sv, v);
                 k0 = k2;
@@ -236,32 +265,41 @@ fn main(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
 
         // End of the period, tau = (period + 1) T: divergence first, then the tangent's
-        // renormalisation (the order of `backend::cpu`).
-        if (non_finite(x) || non_finite(v) || !(abs(x) <= d.bound) || !(abs(v) <= d.bound)) {
-            status = 1u;
-            break;
-        }
+        // renormalisation (the order of `backend::cpu`). A lane that diverged stays marked;
+        // its values are garbage from here on and the host returns zeros for it.
+        var bad = non_finite(x) | non_finite(v) | !(abs(x) <= V(d.bound)) | !(abs(v) <= V(d.bound));
         if (LYAP) {
             let norm = sqrt(madd(dx, dx, dv * dv));
-            if (non_finite(norm) || !(norm > T(0.0))) {
-                status = 1u;
-                break;
-            }
+            bad = bad | non_finite(norm) | !(norm > V(0.0));
             dx = dx / norm;
             dv = dv / norm;
             if (period >= d.transient) {
                 log_sum = log_sum + ln_t(norm);
             }
         }
+        status = select(status, V(1.0), bad);
+        if (all(status != V(0.0))) {
+            break;
+        }
         if (period >= d.poincare_first) {
-            let k = (i * d.poincare_points + (period - d.poincare_first)) * 2u;
+            let k = (g * d.poincare_points + (period - d.poincare_first)) * 2u;
             poincare[k] = x;
             poincare[k + 1u] = v;
         }
     }
-    if (status != 0u) {
-        state[i] = State(T(0.0), T(0.0), T(0.0), T(0.0), T(0.0), 1u);
+    state[g] = State(x, v, dx, dv, log_sum, status);
+}
+
+@compute @workgroup_size(WG)
+fn main(@builtin(global_invocation_id) gid: vec3<u32>, @builtin(workgroup_id) wid: vec3<u32>) {
+    let g = gid.x;
+    if (g >= d.groups) {
+        return;
+    }
+    let uni = workgroup_table[wid.x];
+    if (uni != MIXED) {
+        integrate(g, tables[g], uni, true);
     } else {
-        state[i] = State(x, v, dx, dv, log_sum, 0u);
+        integrate(g, tables[g], 0u, false);
     }
 }

@@ -1,12 +1,13 @@
-//! Host-side layouts of the shader's buffers (packed byte by byte, so one generic code path
-//! serves f32 and f64) and the device buffers of one batch, with the staging buffer that
-//! brings the compact results back.
+//! Host-side layouts of the shader's buffers (packed value by value, so one generic code path
+//! serves f32 and f64 and every lane count) and the device buffers of one batch, with the
+//! staging buffer that brings the compact results back.
 //!
-//! Layouts mirror `shaders/ensemble.wgsl` (WGSL struct layout rules: scalars aligned to their
-//! size, struct size rounded up to the largest alignment):
-//! - `Trajectory`: 9 scalars + 4 u32 (f32: 52 bytes, f64: 88 bytes);
-//! - `State`: 5 scalars + 1 u32 (f32: 24 bytes, f64: 48 bytes);
-//! - `Dispatch` (uniform): 12 u32 + 1 scalar, written into 64 bytes.
+//! With `L` trajectories per invocation, invocation `g` owns slots `g L .. g L + L`, and every
+//! per-trajectory record is lane-interleaved: element `r` of slot `g L + l` sits at scalar
+//! index `(g R + r) L + l`, where `R` is the record length (`Trajectory` 9, `State` 6,
+//! Poincaré `2 K`, series `ssp * series_periods`). With `L = 1` that is the plain
+//! trajectory-major layout. Slots are the batch's trajectories sorted by stiffness state (so
+//! that whole workgroups share one table), padded to a multiple of `L` with copies of the last.
 
 use super::context::GpuContext;
 use crate::dynamics::rk4::StepParams;
@@ -43,18 +44,17 @@ impl Scalar for f64 {
     }
 }
 
-/// Bytes of one `Trajectory` record.
-pub fn trajectory_stride<T: Scalar>() -> usize {
-    9 * T::SIZE + 16
-}
+/// Scalars in one `Trajectory` record.
+pub const TRAJECTORY_FIELDS: usize = 9;
 
-/// Bytes of one `State` record.
-pub fn state_stride<T: Scalar>() -> usize {
-    (5 * T::SIZE + 4).div_ceil(T::SIZE.max(4)) * T::SIZE.max(4)
-}
+/// Scalars in one `State` record (`x, v, dx, dv, log_sum, status`).
+pub const STATE_FIELDS: usize = 6;
 
-/// Bytes of the `Dispatch` uniform.
+/// Bytes of the `Dispatch` uniform (12 u32 and one scalar, padded).
 pub const DISPATCH_BYTES: usize = 64;
+
+/// Workgroup-table entry of a workgroup whose lanes use different stiffness tables.
+pub const MIXED: u32 = u32::MAX;
 
 /// Per-trajectory constants in the order of the shader's `Trajectory` record: `load`,
 /// `-(2 xi)`, `f_h w^2`, `b`, `h`, `h/2`, `h/6`, `x0`, `v0` — the f64 values of
@@ -78,20 +78,67 @@ fn push<T: Scalar>(out: &mut Vec<u8>, v: f64) {
     out.extend_from_slice(bytemuck::bytes_of(&T::from_f64(v)));
 }
 
-/// Pack the `Trajectory` records of `params` (table offsets `stiffness_index * (2S + 1)`).
-pub fn pack_trajectories<T: Scalar>(params: &[TrajectoryParams], steps_per_period: u32) -> Vec<u8> {
-    let nodes = 2 * steps_per_period + 1;
-    let mut out = Vec::with_capacity(params.len() * trajectory_stride::<T>());
-    for p in params {
-        for c in trajectory_constants(p, steps_per_period) {
-            push::<T>(&mut out, c);
+/// The slot order of a batch: indices into `params` sorted by stiffness state (stable), padded
+/// to a multiple of `lanes` by repeating the last.
+pub fn slot_order(params: &[TrajectoryParams], lanes: u32) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..params.len()).collect();
+    order.sort_by_key(|&i| params[i].stiffness_index);
+    if let Some(&last) = order.last() {
+        while order.len() % lanes as usize != 0 {
+            order.push(last);
         }
-        let table = p.stiffness_index * nodes;
-        for u in [table, 0, 0, 0] {
-            out.extend_from_slice(&u.to_le_bytes());
+    }
+    order
+}
+
+/// The lane-interleaved `Trajectory` records of the slots `order`.
+pub fn pack_trajectories<T: Scalar>(
+    params: &[TrajectoryParams],
+    order: &[usize],
+    lanes: u32,
+    steps_per_period: u32,
+) -> Vec<u8> {
+    let l = lanes as usize;
+    let consts: Vec<[f64; TRAJECTORY_FIELDS]> = order
+        .iter()
+        .map(|&i| trajectory_constants(&params[i], steps_per_period))
+        .collect();
+    let mut out = Vec::with_capacity(order.len() * TRAJECTORY_FIELDS * T::SIZE);
+    for group in consts.chunks(l) {
+        for f in 0..TRAJECTORY_FIELDS {
+            for c in group {
+                push::<T>(&mut out, c[f]);
+            }
         }
     }
     out
+}
+
+/// Offset of each slot's stiffness table in the `kbar` buffer (`state * (2S + 1)`).
+pub fn table_offsets(
+    params: &[TrajectoryParams],
+    order: &[usize],
+    steps_per_period: u32,
+) -> Vec<u32> {
+    let nodes = 2 * steps_per_period + 1;
+    order
+        .iter()
+        .map(|&i| params[i].stiffness_index * nodes)
+        .collect()
+}
+
+/// Per workgroup of `workgroup_size * lanes` slots: the common table offset, or [`MIXED`].
+pub fn workgroup_tables(offsets: &[u32], workgroup_size: u32, lanes: u32) -> Vec<u32> {
+    offsets
+        .chunks((workgroup_size * lanes) as usize)
+        .map(|c| {
+            if c.iter().all(|&o| o == c[0]) {
+                c[0]
+            } else {
+                MIXED
+            }
+        })
+        .collect()
 }
 
 /// The stiffness tables of every wear state, `2S + 1` nodes each (node `2S` repeats node 0,
@@ -137,8 +184,8 @@ pub struct DispatchUniform {
     pub series_stride: u32,
     /// `S`.
     pub steps: u32,
-    /// Trajectories in the batch.
-    pub n: u32,
+    /// Invocations with work (`slots / lanes`).
+    pub groups: u32,
     /// Series samples per trajectory.
     pub series_len: u32,
     /// 1 on a batch's first dispatch (start from the initial state).
@@ -161,7 +208,7 @@ impl DispatchUniform {
             self.series_ssp,
             self.series_stride,
             self.steps,
-            self.n,
+            self.groups,
             self.series_len,
             self.init,
         ] {
@@ -173,7 +220,7 @@ impl DispatchUniform {
     }
 }
 
-/// Bytes per trajectory in each per-trajectory buffer, for batch sizing.
+/// Bytes per trajectory slot in each per-trajectory buffer, for batch sizing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct PerTrajectoryBytes {
     /// `Trajectory` record.
@@ -184,17 +231,21 @@ pub struct PerTrajectoryBytes {
     pub poincare: u64,
     /// Series.
     pub series: u64,
+    /// Table offset (and a share of the workgroup table).
+    pub tables: u64,
 }
 
 impl PerTrajectoryBytes {
     /// For `problem` in scalar `T`.
     pub fn of<T: Scalar>(problem: &EnsembleProblem) -> Self {
         let s = &problem.settings;
+        let t = T::SIZE as u64;
         PerTrajectoryBytes {
-            params: trajectory_stride::<T>() as u64,
-            state: state_stride::<T>() as u64,
-            poincare: s.poincare_points as u64 * 2 * T::SIZE as u64,
-            series: s.series_len() as u64 * T::SIZE as u64,
+            params: TRAJECTORY_FIELDS as u64 * t,
+            state: STATE_FIELDS as u64 * t,
+            poincare: s.poincare_points as u64 * 2 * t,
+            series: s.series_len() as u64 * t,
+            tables: 8,
         }
     }
 
@@ -205,30 +256,37 @@ impl PerTrajectoryBytes {
 
     /// Everything on the device per trajectory, staging included.
     pub fn device_total(&self) -> u64 {
-        self.params + 2 * self.readback()
+        self.params + self.tables + 2 * self.readback()
     }
 }
 
 /// Device memory one batch may use, bytes (inputs, outputs and staging together).
 pub const BATCH_MEMORY_BYTES: u64 = 1 << 30;
 
-/// The largest batch the adapter's limits allow: every binding within
-/// `max_storage_buffer_binding_size`, every buffer within `max_buffer_size`, at most
-/// [`BATCH_MEMORY_BYTES`] in all, and at most `max_compute_workgroups_per_dimension`
-/// workgroups of `workgroup_size`.
-pub fn max_batch(limits: &wgpu::Limits, per: PerTrajectoryBytes, workgroup_size: u32) -> u64 {
+/// The largest batch (trajectory slots, a multiple of `lanes`) the adapter's limits allow:
+/// every binding within `max_storage_buffer_binding_size`, every buffer within
+/// `max_buffer_size`, at most [`BATCH_MEMORY_BYTES`] in all, and at most
+/// `max_compute_workgroups_per_dimension` workgroups.
+pub fn max_batch(
+    limits: &wgpu::Limits,
+    per: PerTrajectoryBytes,
+    workgroup_size: u32,
+    lanes: u32,
+) -> u64 {
     let binding = limits
         .max_storage_buffer_binding_size
         .min(limits.max_buffer_size);
-    let mut n = limits.max_compute_workgroups_per_dimension as u64 * workgroup_size as u64;
-    for b in [per.params, per.state, per.poincare, per.series] {
+    let mut n =
+        limits.max_compute_workgroups_per_dimension as u64 * workgroup_size as u64 * lanes as u64;
+    for b in [per.params, per.state, per.poincare, per.series, per.tables] {
         if let Some(m) = binding.checked_div(b) {
             n = n.min(m);
         }
     }
     n = n.min(limits.max_buffer_size / per.readback().max(1));
     n = n.min(BATCH_MEMORY_BYTES / per.device_total().max(1));
-    n.min(u32::MAX as u64)
+    n = n.min(u32::MAX as u64);
+    n / lanes as u64 * lanes as u64
 }
 
 /// Device buffers for batches of up to `capacity` trajectories, reused batch after batch.
@@ -251,6 +309,10 @@ pub struct BatchBuffers {
     pub poincare: wgpu::Buffer,
     /// Series.
     pub series: wgpu::Buffer,
+    /// Table offset per slot.
+    pub tables: wgpu::Buffer,
+    /// Common table offset per workgroup, or [`MIXED`].
+    pub workgroup_tables: wgpu::Buffer,
     /// Mappable copy of state, Poincaré points and series (in that order).
     pub staging: wgpu::Buffer,
 }
@@ -263,19 +325,22 @@ fn storage_buffer(
 ) -> wgpu::Buffer {
     ctx.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some(label),
-        // Bindings may not be empty: an unused output still gets a small buffer.
-        size: bytes.max(16).next_multiple_of(4),
+        // Bindings may not be empty and must hold one element of the widest type (a `State` of
+        // vec4<f64> is 192 bytes): an unused output still gets a small buffer.
+        size: bytes.max(256).next_multiple_of(4),
         usage: wgpu::BufferUsages::STORAGE | extra,
         mapped_at_creation: false,
     })
 }
 
 impl BatchBuffers {
-    /// Allocate for `capacity` trajectories and upload the node tables.
+    /// Allocate for `capacity` trajectory slots in workgroups of `group_slots` slots, and
+    /// upload the node tables.
     pub fn new<T: Scalar>(
         ctx: &GpuContext,
         problem: &EnsembleProblem,
         capacity: u64,
+        group_slots: u64,
     ) -> Result<Self> {
         let per = PerTrajectoryBytes::of::<T>(problem);
         let kbar = pack_stiffness::<T>(problem);
@@ -316,6 +381,13 @@ impl BatchBuffers {
                 state: storage_buffer(ctx, "gearwear state", capacity * per.state, copy),
                 poincare: storage_buffer(ctx, "gearwear poincare", capacity * per.poincare, copy),
                 series: storage_buffer(ctx, "gearwear series", capacity * per.series, copy),
+                tables: storage_buffer(ctx, "gearwear tables", capacity * 4, copy),
+                workgroup_tables: storage_buffer(
+                    ctx,
+                    "gearwear workgroup tables",
+                    capacity.div_ceil(group_slots) * 4,
+                    copy,
+                ),
                 staging: ctx.device.create_buffer(&wgpu::BufferDescriptor {
                     label: Some("gearwear staging"),
                     size: (capacity * per.readback()).max(16).next_multiple_of(4),
@@ -336,6 +408,8 @@ impl BatchBuffers {
             &self.state,
             &self.poincare,
             &self.series,
+            &self.tables,
+            &self.workgroup_tables,
         ]
         .iter()
         .enumerate()
@@ -357,11 +431,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn strides_follow_wgsl_layout_rules() {
-        assert_eq!(trajectory_stride::<f32>(), 52);
-        assert_eq!(trajectory_stride::<f64>(), 88);
-        assert_eq!(state_stride::<f32>(), 24);
-        assert_eq!(state_stride::<f64>(), 48);
+    fn dispatch_uniform_layout() {
         let u = DispatchUniform {
             period_begin: 1,
             period_end: 2,
@@ -372,7 +442,7 @@ mod tests {
             series_ssp: 0,
             series_stride: 8,
             steps: 8,
-            n: 1,
+            groups: 1,
             series_len: 0,
             init: 1,
             bound: 1e6,
@@ -380,16 +450,37 @@ mod tests {
         let b = u.pack::<f64>();
         assert_eq!(b.len(), DISPATCH_BYTES);
         assert_eq!(f64::from_le_bytes(b[48..56].try_into().unwrap()), 1e6);
+        assert_eq!(u32::from_le_bytes(b[36..40].try_into().unwrap()), 1);
     }
 
     #[test]
-    fn constants_are_derived_in_f64() {
+    fn constants_are_the_rk4_step_constants() {
         let p = TrajectoryParams::study_light_load();
         let c = trajectory_constants(&p, 128);
+        let r = StepParams::<f64>::from_trajectory(&p, 128);
         assert_eq!(c[1], -0.1);
-        assert!((c[4] - std::f64::consts::TAU / 128.0).abs() < 1e-16);
-        assert_eq!(c[5], c[4] / 2.0);
-        let packed = pack_trajectories::<f32>(&[p], 128);
-        assert_eq!(packed.len(), 52);
+        assert_eq!(c[4], r.h);
+        assert_eq!(c[5], r.h_half);
+        assert_eq!(c[6], r.h_sixth);
+    }
+
+    #[test]
+    fn slots_are_sorted_by_state_padded_and_interleaved() {
+        let mk = |load: f64, s: u32| TrajectoryParams {
+            load,
+            stiffness_index: s,
+            ..TrajectoryParams::study_light_load()
+        };
+        let params = [mk(0.01, 1), mk(0.02, 0), mk(0.03, 1)];
+        let order = slot_order(&params, 4);
+        assert_eq!(order, vec![1, 0, 2, 2]);
+        let packed = pack_trajectories::<f32>(&params, &order, 4, 8);
+        assert_eq!(packed.len(), 4 * TRAJECTORY_FIELDS * 4);
+        let loads: Vec<f32> = bytemuck::pod_collect_to_vec(&packed[..16]);
+        assert_eq!(loads, vec![0.02, 0.01, 0.03, 0.03]);
+        let offsets = table_offsets(&params, &order, 8);
+        assert_eq!(offsets, vec![0, 17, 17, 17]);
+        assert_eq!(workgroup_tables(&offsets, 1, 2), vec![MIXED, 17]);
+        assert_eq!(workgroup_tables(&offsets[1..], 1, 4), vec![17]);
     }
 }

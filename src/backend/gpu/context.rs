@@ -236,18 +236,19 @@ impl GpuContext {
         submission: wgpu::SubmissionIndex,
         timeout: std::time::Duration,
     ) -> Result<()> {
-        self.device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(submission),
-                timeout: Some(timeout),
-            })
-            .map_err(|e| {
-                Error::Gpu(format!(
-                    "waiting for {} failed after at most {:.0} s: {e}",
-                    self.adapter.label(),
-                    timeout.as_secs_f64()
-                ))
-            })?;
+        let polled = self.device.poll(wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: Some(timeout),
+        });
+        // A failed submission shows up as a poll error; the recorded device error says why.
+        self.check()?;
+        polled.map_err(|e| {
+            Error::Gpu(format!(
+                "waiting for {} failed after at most {:.0} s: {e}",
+                self.adapter.label(),
+                timeout.as_secs_f64()
+            ))
+        })?;
         self.check()
     }
 

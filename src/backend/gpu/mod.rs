@@ -30,6 +30,15 @@ pub use context::{list_adapters, AdapterSummary, NO_ADAPTER_HELP};
 /// progress and for any watchdog, long enough that submission overhead is negligible.
 pub const DISPATCH_TRAJECTORY_STEPS: u64 = 1 << 27;
 
+/// Trajectories per invocation on a real GPU: one (thousands of invocations in flight hide
+/// latency there; more lanes would only raise register pressure).
+pub const DEFAULT_LANES_HARDWARE: u32 = 1;
+
+/// Trajectories per invocation on a CPU adapter such as lavapipe, where an invocation is one
+/// SIMD lane and an RK4 step is a long dependency chain: several independent chains per lane
+/// let the out-of-order core overlap them (measured in `benches/gpu_ensemble.rs`).
+pub const DEFAULT_LANES_SOFTWARE: u32 = 4;
+
 /// Tuning of the GPU backend; the defaults are what the benchmarks chose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpuOptions {
@@ -37,6 +46,9 @@ pub struct GpuOptions {
     pub adapter: Option<String>,
     /// Invocations per workgroup (one of [`pipeline::WORKGROUP_SIZES`]).
     pub workgroup_size: u32,
+    /// Trajectories per invocation (one of [`pipeline::LANE_COUNTS`]); `None` picks
+    /// [`DEFAULT_LANES_HARDWARE`] on a real GPU and [`DEFAULT_LANES_SOFTWARE`] on a CPU adapter.
+    pub lanes: Option<u32>,
     /// Mesh periods per dispatch; `None` = about [`DISPATCH_TRAJECTORY_STEPS`] per dispatch.
     pub periods_per_dispatch: Option<u32>,
     /// Upper bound on trajectories per batch below what the adapter allows (`None`: limits only).
@@ -50,6 +62,7 @@ impl Default for GpuOptions {
         GpuOptions {
             adapter: None,
             workgroup_size: 64,
+            lanes: None,
             periods_per_dispatch: None,
             max_batch: None,
             dispatch_timeout: Duration::from_secs(120),
@@ -58,7 +71,7 @@ impl Default for GpuOptions {
 }
 
 /// Built pipelines by [`Variant::key`].
-type PipelineCache = HashMap<(bool, bool, u32), std::sync::Arc<EnsemblePipeline>>;
+type PipelineCache = HashMap<(bool, bool, u32, u32), std::sync::Arc<EnsemblePipeline>>;
 
 /// The GPU backend on one adapter.
 pub struct GpuBackend {
@@ -78,6 +91,15 @@ impl GpuBackend {
                 format!("one of {:?}", pipeline::WORKGROUP_SIZES),
             ));
         }
+        if let Some(l) = options.lanes {
+            if !pipeline::LANE_COUNTS.contains(&l) {
+                return Err(Error::invalid(
+                    "lanes",
+                    l,
+                    format!("one of {:?}", pipeline::LANE_COUNTS),
+                ));
+            }
+        }
         if options.periods_per_dispatch == Some(0) || options.max_batch == Some(0) {
             return Err(Error::invalid(
                 "periods_per_dispatch / max_batch",
@@ -96,6 +118,20 @@ impl GpuBackend {
     /// The adapter this backend runs on.
     pub fn adapter(&self) -> &AdapterSummary {
         &self.ctx.adapter
+    }
+
+    /// Trajectories per invocation this backend uses.
+    pub fn lanes(&self) -> u32 {
+        self.options.lanes.unwrap_or(if self.ctx.adapter.hardware {
+            DEFAULT_LANES_HARDWARE
+        } else {
+            DEFAULT_LANES_SOFTWARE
+        })
+    }
+
+    /// The options in use.
+    pub fn options(&self) -> &GpuOptions {
+        &self.options
     }
 
     /// True when f64 integration is available here.
@@ -121,6 +157,7 @@ impl GpuBackend {
             precision,
             lyapunov,
             workgroup_size: self.options.workgroup_size,
+            lanes: self.lanes(),
         })
         .map(|_| ())
     }
@@ -149,15 +186,17 @@ impl GpuBackend {
             return Ok(sol);
         }
         let wg = self.options.workgroup_size;
+        let lanes = self.lanes();
         let pipe = self.pipeline(Variant {
             precision: s.precision,
             lyapunov: s.lyapunov,
             workgroup_size: wg,
+            lanes,
         })?;
         let per = PerTrajectoryBytes::of::<T>(problem);
-        let mut cap = max_batch(&self.ctx.limits, per, wg);
+        let mut cap = max_batch(&self.ctx.limits, per, wg, lanes);
         if let Some(m) = self.options.max_batch {
-            cap = cap.min(m);
+            cap = cap.min(m.div_ceil(lanes as u64) * lanes as u64);
         }
         if cap == 0 {
             return Err(Error::invalid(
@@ -169,48 +208,68 @@ impl GpuBackend {
                 ),
             ));
         }
-        let cap = cap.min(n_total as u64);
-        let bufs = BatchBuffers::new::<T>(&self.ctx, problem, cap)?;
+        let cap = cap.min((n_total as u64).div_ceil(lanes as u64) * lanes as u64);
+        let group_slots = (wg * lanes) as u64;
+        let bufs = BatchBuffers::new::<T>(&self.ctx, problem, cap, group_slots)?;
         let bind = self.ctx.scoped("binding batch buffers", || {
             bufs.bind_group(&self.ctx, &pipe.layout)
         })?;
 
         let steps = s.steps_per_period;
         let mut done: u64 = 0;
-        for start in (0..n_total).step_by(cap as usize) {
-            let end = (start + cap as usize).min(n_total);
-            let n = (end - start) as u64;
-            let packed = buffers::pack_trajectories::<T>(&problem.trajectories[start..end], steps);
+        // Whole multiples of `lanes` per batch, so every batch's slots fill its buffers exactly.
+        let batch = cap as usize;
+        for start in (0..n_total).step_by(batch) {
+            let end = (start + batch).min(n_total);
+            let params = &problem.trajectories[start..end];
+            let order = buffers::slot_order(params, lanes);
+            let slots = order.len() as u64;
+            let packed = buffers::pack_trajectories::<T>(params, &order, lanes, steps);
+            let offsets = buffers::table_offsets(params, &order, steps);
+            let wg_tables = buffers::workgroup_tables(&offsets, wg, lanes);
             self.ctx.queue.write_buffer(&bufs.params, 0, &packed);
+            self.ctx
+                .queue
+                .write_buffer(&bufs.tables, 0, bytemuck::cast_slice(&offsets));
+            self.ctx.queue.write_buffer(
+                &bufs.workgroup_tables,
+                0,
+                bytemuck::cast_slice(&wg_tables),
+            );
             let ppd = match self.options.periods_per_dispatch {
                 Some(p) => p,
-                None => (DISPATCH_TRAJECTORY_STEPS / (n * steps as u64)).clamp(1, s.periods as u64)
-                    as u32,
+                None => (DISPATCH_TRAJECTORY_STEPS / (slots * steps as u64))
+                    .clamp(1, s.periods as u64) as u32,
             };
-            self.run_batch::<T>(problem, &pipe, &bufs, &bind, n, ppd, done, progress)?;
-            self.read_batch::<T>(problem, &bufs, start, n, &mut sol)?;
+            let n = (end - start) as u64;
+            let batch_run = BatchRun {
+                pipe: &pipe,
+                bufs: &bufs,
+                bind: &bind,
+                groups: (slots / lanes as u64) as u32,
+                periods_per_dispatch: ppd,
+            };
+            self.run_batch::<T>(problem, &batch_run, n, done, progress)?;
+            self.read_batch::<T>(problem, &bufs, lanes, start, &order[..], &mut sol)?;
             done += n * s.periods as u64;
         }
         Ok(sol)
     }
 
-    /// Integrate one batch of `n` trajectories through all periods, `ppd` periods per
-    /// dispatch, keeping at most two submissions in flight.
-    #[allow(clippy::too_many_arguments)]
+    /// Integrate one batch (`n` trajectories) through all periods, a few periods per
+    /// dispatch, keeping at most two submissions in flight; `progress` after each.
     fn run_batch<T: Scalar>(
         &self,
         problem: &EnsembleProblem,
-        pipe: &EnsemblePipeline,
-        bufs: &BatchBuffers,
-        bind: &wgpu::BindGroup,
+        run: &BatchRun,
         n: u64,
-        ppd: u32,
         done_before: u64,
         progress: Progress,
     ) -> Result<()> {
         let s = &problem.settings;
         let ssp = s.series_samples_per_period;
-        let groups = n.div_ceil(pipe.variant.workgroup_size as u64) as u32;
+        let (pipe, bufs, bind, ppd) = (run.pipe, run.bufs, run.bind, run.periods_per_dispatch);
+        let workgroups = run.groups.div_ceil(pipe.variant.workgroup_size);
         let mut pending: Option<(wgpu::SubmissionIndex, u32)> = None;
         let mut begin = 0u32;
         while begin < s.periods {
@@ -229,7 +288,7 @@ impl GpuBackend {
                     s.steps_per_period
                 },
                 steps: s.steps_per_period,
-                n: n as u32,
+                groups: run.groups,
                 series_len: s.series_len() as u32,
                 init: (begin == 0) as u32,
                 bound: s.divergence_bound,
@@ -250,7 +309,7 @@ impl GpuBackend {
                 });
                 pass.set_pipeline(&pipe.pipeline);
                 pass.set_bind_group(0, bind, &[]);
-                pass.dispatch_workgroups(groups, 1, 1);
+                pass.dispatch_workgroups(workgroups, 1, 1);
             }
             let idx = self.ctx.queue.submit([enc.finish()]);
             if let Some((prev, prev_end)) = pending.take() {
@@ -267,17 +326,19 @@ impl GpuBackend {
         Ok(())
     }
 
-    /// Copy a finished batch's results into the staging buffer, map it and convert into `sol`
-    /// at trajectories `start..start + n`.
+    /// Copy a finished batch's results into the staging buffer, map it and convert into `sol`:
+    /// slot `q` holds trajectory `start + order[q]`.
     fn read_batch<T: Scalar>(
         &self,
         problem: &EnsembleProblem,
         bufs: &BatchBuffers,
+        lanes: u32,
         start: usize,
-        n: u64,
+        order: &[usize],
         sol: &mut EnsembleSolution,
     ) -> Result<()> {
         let per = bufs.per;
+        let n = order.len() as u64;
         let (state_b, poin_b, ser_b) = (n * per.state, n * per.poincare, n * per.series);
         let mut enc = self
             .ctx
@@ -326,60 +387,91 @@ impl GpuBackend {
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("reading the results failed: {e}")))?;
             let bytes: &[u8] = &view;
-            convert::<T>(problem, bytes, per, start, n as usize, sol);
+            convert::<T>(problem, bytes, lanes as usize, start, order, sol);
         }
         bufs.staging.unmap();
         Ok(())
     }
 }
 
-fn read<T: Scalar>(bytes: &[u8], offset: usize) -> f64 {
-    let v: T = bytemuck::pod_read_unaligned(&bytes[offset..offset + T::SIZE]);
-    v.to_f64()
+/// One batch's pipeline, buffers and dispatch shape.
+struct BatchRun<'a> {
+    pipe: &'a EnsemblePipeline,
+    bufs: &'a BatchBuffers,
+    bind: &'a wgpu::BindGroup,
+    /// Invocations with work.
+    groups: u32,
+    periods_per_dispatch: u32,
 }
 
-/// Fill `sol` for trajectories `start..start + n` from the staging bytes. A trajectory the
-/// shader marked diverged, or one with any non-finite value left in its results, is
-/// `Diverged` with every entry zero (nothing non-finite is returned).
+/// Lane-interleaved reader of one staged region (record length `r` scalars per slot).
+struct Region<'a, T> {
+    bytes: &'a [u8],
+    record: usize,
+    lanes: usize,
+    _t: std::marker::PhantomData<T>,
+}
+
+impl<T: Scalar> Region<'_, T> {
+    /// Element `e` of slot `q`.
+    fn get(&self, q: usize, e: usize) -> f64 {
+        let (g, l) = (q / self.lanes, q % self.lanes);
+        let k = ((g * self.record + e) * self.lanes + l) * T::SIZE;
+        let v: T = bytemuck::pod_read_unaligned(&self.bytes[k..k + T::SIZE]);
+        v.to_f64()
+    }
+}
+
+/// Fill `sol` from the staging bytes (state, Poincaré points, series of `order.len()` slots).
+/// A trajectory the shader marked diverged, or one with any non-finite value left in its
+/// results, is `Diverged` with every entry zero (nothing non-finite is returned). Padding
+/// slots (repeats of an earlier index) are skipped.
 fn convert<T: Scalar>(
     problem: &EnsembleProblem,
     bytes: &[u8],
-    per: PerTrajectoryBytes,
+    lanes: usize,
     start: usize,
-    n: usize,
+    order: &[usize],
     sol: &mut EnsembleSolution,
 ) {
     let s = &problem.settings;
     let pp = s.poincare_points as usize;
     let sl = s.series_len();
-    let state_base = 0usize;
-    let poin_base = n * per.state as usize;
-    let ser_base = poin_base + n * per.poincare as usize;
-    for k in 0..n {
+    let n = order.len();
+    let region = |offset: usize, record: usize| Region::<T> {
+        bytes: &bytes[offset..],
+        record,
+        lanes,
+        _t: std::marker::PhantomData,
+    };
+    let state = region(0, buffers::STATE_FIELDS);
+    let poin_off = n * buffers::STATE_FIELDS * T::SIZE;
+    let poincare = region(poin_off, 2 * pp);
+    let series = region(poin_off + n * 2 * pp * T::SIZE, sl);
+    let mut seen = vec![false; n];
+    for (q, &k) in order.iter().enumerate() {
+        if std::mem::replace(&mut seen[k], true) {
+            continue;
+        }
         let i = start + k;
-        let so = state_base + k * per.state as usize;
-        let status = u32::from_le_bytes(
-            bytes[so + 5 * T::SIZE..so + 5 * T::SIZE + 4]
-                .try_into()
-                .unwrap_or([1, 0, 0, 0]),
-        );
-        let x = read::<T>(bytes, so);
-        let v = read::<T>(bytes, so + T::SIZE);
-        let log_sum = read::<T>(bytes, so + 4 * T::SIZE);
+        let x = state.get(q, 0);
+        let v = state.get(q, 1);
+        let log_sum = state.get(q, 4);
+        let ok = state.get(q, 5) == 0.0;
         let p_dst = &mut sol.poincare[i * pp * 2..(i + 1) * pp * 2];
-        for (j, d) in p_dst.iter_mut().enumerate() {
-            *d = read::<T>(bytes, poin_base + (k * pp * 2 + j) * T::SIZE);
+        for (e, d) in p_dst.iter_mut().enumerate() {
+            *d = poincare.get(q, e);
         }
         let s_dst = &mut sol.series[i * sl..(i + 1) * sl];
-        for (j, d) in s_dst.iter_mut().enumerate() {
-            *d = read::<T>(bytes, ser_base + (k * sl + j) * T::SIZE);
+        for (e, d) in s_dst.iter_mut().enumerate() {
+            *d = series.get(q, e);
         }
         let finite = x.is_finite()
             && v.is_finite()
             && log_sum.is_finite()
             && p_dst.iter().all(|a| a.is_finite())
             && s_dst.iter().all(|a| a.is_finite());
-        if status == 0 && finite {
+        if ok && finite {
             sol.final_state[i] = [x, v];
             sol.lyapunov_log_sum[i] = if s.lyapunov { log_sum } else { 0.0 };
             sol.status[i] = TrajectoryStatus::Finished;

@@ -1,17 +1,22 @@
 //! The compute pipeline: one WGSL source (`shaders/ensemble.wgsl`), specialised by text
-//! substitution of four marked lines — the scalar type alias (`f32` or `f64`), fused
-//! multiply-add (f64 only, as `rk4::Real::madd`), the workgroup size and the Lyapunov switch — so both precisions run the very same code.
+//! substitution of its lines marked `GEARWEAR-SUBST` — the scalar type alias (`f32` or `f64`),
+//! fused multiply-add (f64 only, as `rk4::Real::madd`), trajectories per invocation (the
+//! vector aliases and the per-lane gather), the workgroup size and the Lyapunov switch — so
+//! every variant runs the very same code.
 
 use super::context::GpuContext;
 use crate::dynamics::Precision;
 use crate::error::{Error, Result};
 
-/// The shader source as written, with the `f32` alias.
+/// The shader source as written (the f32, one-lane, Lyapunov variant).
 pub const ENSEMBLE_WGSL: &str = include_str!("../../../shaders/ensemble.wgsl");
 
-/// Workgroup sizes the shader may be built with (powers of two; lavapipe and real GPUs both
-/// run these well; see `benches/gpu_ensemble.rs` for the measured choice).
+/// Workgroup sizes the shader may be built with.
 pub const WORKGROUP_SIZES: [u32; 4] = [32, 64, 128, 256];
+
+/// Trajectories per invocation the shader may be built with (1 on real GPUs; 2 or 4 give a
+/// CPU adapter independent dependency chains, see the shader's header).
+pub const LANE_COUNTS: [u32; 3] = [1, 2, 4];
 
 /// Which variant of the shader.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -22,20 +27,23 @@ pub struct Variant {
     pub lyapunov: bool,
     /// Invocations per workgroup.
     pub workgroup_size: u32,
+    /// Trajectories per invocation.
+    pub lanes: u32,
 }
 
 impl Variant {
-    /// A hashable key (f64?, lyapunov?, workgroup size).
-    pub fn key(&self) -> (bool, bool, u32) {
+    /// A hashable key (f64?, lyapunov?, workgroup size, lanes).
+    pub fn key(&self) -> (bool, bool, u32, u32) {
         (
             self.precision == Precision::F64,
             self.lyapunov,
             self.workgroup_size,
+            self.lanes,
         )
     }
 }
 
-/// The WGSL text of `variant`: the marked lines of [`ENSEMBLE_WGSL`] replaced.
+/// The WGSL text of `variant`: every marked line of [`ENSEMBLE_WGSL`] replaced.
 pub fn shader_source(variant: Variant) -> Result<String> {
     if !WORKGROUP_SIZES.contains(&variant.workgroup_size) {
         return Err(Error::invalid(
@@ -44,36 +52,84 @@ pub fn shader_source(variant: Variant) -> Result<String> {
             format!("one of {WORKGROUP_SIZES:?}"),
         ));
     }
-    let scalar = match variant.precision {
+    if !LANE_COUNTS.contains(&variant.lanes) {
+        return Err(Error::invalid(
+            "lanes",
+            variant.lanes,
+            format!("one of {LANE_COUNTS:?}"),
+        ));
+    }
+    let t = match variant.precision {
         Precision::F32 => "f32",
         Precision::F64 => "f64",
     };
-    let mut out = String::with_capacity(ENSEMBLE_WGSL.len() + 64);
-    let mut replaced = 0;
-    for line in ENSEMBLE_WGSL.lines() {
-        if line.ends_with("// GEARWEAR-SUBST scalar") {
-            out.push_str(&format!("alias T = {scalar};"));
-            replaced += 1;
-        } else if line.ends_with("// GEARWEAR-SUBST workgroup") {
-            out.push_str(&format!("const WG: u32 = {}u;", variant.workgroup_size));
-            replaced += 1;
-        } else if line.ends_with("// GEARWEAR-SUBST fused") {
-            out.push_str(&format!(
+    let l = variant.lanes;
+    let vec = |scalar: &str| {
+        if l == 1 {
+            scalar.to_string()
+        } else {
+            format!("vec{l}<{scalar}>")
+        }
+    };
+    let kload = match l {
+        1 => "return kbar[base + j];".to_string(),
+        _ => {
+            let parts: Vec<String> = ["x", "y", "z", "w"][..l as usize]
+                .iter()
+                .map(|c| format!("kbar[base.{c} + j]"))
+                .collect();
+            format!("return V({});", parts.join(", "))
+        }
+    };
+    let lines: [(&str, String); 11] = [
+        ("scalar", format!("alias T = {t};")),
+        (
+            "fused",
+            format!(
                 "const FUSED: bool = {};",
                 variant.precision == Precision::F64
-            ));
-            replaced += 1;
-        } else if line.ends_with("// GEARWEAR-SUBST lyapunov") {
-            out.push_str(&format!("const LYAP: bool = {};", variant.lyapunov));
-            replaced += 1;
-        } else {
-            out.push_str(line);
+            ),
+        ),
+        ("lanes", format!("const LANES: u32 = {l}u;")),
+        ("vector", format!("alias V = {};", vec(t))),
+        ("vector-u32", format!("alias VU = {};", vec("u32"))),
+        ("vector-f32", format!("alias VF = {};", vec("f32"))),
+        ("vector-i32", format!("alias VI = {};", vec("i32"))),
+        ("vector-bool", format!("alias VB = {};", vec("bool"))),
+        (
+            "workgroup",
+            format!("const WG: u32 = {}u;", variant.workgroup_size),
+        ),
+        (
+            "lyapunov",
+            format!("const LYAP: bool = {};", variant.lyapunov),
+        ),
+        ("kload", format!("    {kload}")),
+    ];
+    let mut out = String::with_capacity(ENSEMBLE_WGSL.len() + 256);
+    let mut replaced = 0;
+    for line in ENSEMBLE_WGSL.lines() {
+        match line.split_once("// GEARWEAR-SUBST ") {
+            Some((_, key)) => {
+                let (_, text) = lines
+                    .iter()
+                    .find(|(k, _)| *k == key.trim())
+                    .ok_or_else(|| {
+                        Error::Gpu(format!(
+                            "shaders/ensemble.wgsl: unknown GEARWEAR-SUBST key `{key}`"
+                        ))
+                    })?;
+                out.push_str(text);
+                replaced += 1;
+            }
+            None => out.push_str(line),
         }
         out.push('\n');
     }
-    if replaced != 4 {
+    if replaced != lines.len() {
         return Err(Error::Gpu(format!(
-            "shaders/ensemble.wgsl: expected 4 GEARWEAR-SUBST lines, found {replaced}"
+            "shaders/ensemble.wgsl: expected {} GEARWEAR-SUBST lines, found {replaced}",
+            lines.len()
         )));
     }
     Ok(out)
@@ -85,7 +141,7 @@ pub struct EnsemblePipeline {
     pub variant: Variant,
     /// The compute pipeline (entry point `main`).
     pub pipeline: wgpu::ComputePipeline,
-    /// Layout of bind group 0 (uniform, 3 read-only and 3 read-write storage buffers).
+    /// Layout of bind group 0 (uniform, 5 read-only and 3 read-write storage buffers).
     pub layout: wgpu::BindGroupLayout,
 }
 
@@ -114,12 +170,11 @@ impl EnsemblePipeline {
         }
         let source = shader_source(variant)?;
         ctx.scoped("building shaders/ensemble.wgsl", || {
-            let module = ctx
-                .device
-                .create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("gearwear ensemble"),
-                    source: wgpu::ShaderSource::Wgsl(source.into()),
-                });
+            let desc = wgpu::ShaderModuleDescriptor {
+                label: Some("gearwear ensemble"),
+                source: wgpu::ShaderSource::Wgsl(source.into()),
+            };
+            let module = ctx.device.create_shader_module(desc);
             let uniform = wgpu::BindGroupLayoutEntry {
                 binding: 0,
                 visibility: wgpu::ShaderStages::COMPUTE,
@@ -142,6 +197,8 @@ impl EnsemblePipeline {
                         storage(4, false),
                         storage(5, false),
                         storage(6, false),
+                        storage(7, true),
+                        storage(8, true),
                     ],
                 });
             let pipeline_layout =
@@ -180,23 +237,37 @@ mod tests {
             precision: Precision::F64,
             lyapunov: false,
             workgroup_size: 128,
+            lanes: 2,
         };
         let s = shader_source(v).unwrap();
         assert!(s.contains("alias T = f64;"));
+        assert!(s.contains("alias V = vec2<f64>;"));
+        assert!(s.contains("alias VB = vec2<bool>;"));
+        assert!(s.contains("return V(kbar[base.x + j], kbar[base.y + j]);"));
         assert!(s.contains("const WG: u32 = 128u;"));
         assert!(s.contains("const LYAP: bool = false;"));
         assert!(s.contains("const FUSED: bool = true;"));
         assert!(!s.contains("alias T = f32;"));
         assert_eq!(s.lines().count(), ENSEMBLE_WGSL.lines().count());
+        let one = shader_source(Variant { lanes: 1, ..v }).unwrap();
+        assert!(one.contains("alias V = f64;"));
+        assert!(one.contains("return kbar[base + j];"));
     }
 
     #[test]
-    fn odd_workgroup_size_is_refused() {
+    fn odd_sizes_are_refused() {
         let v = Variant {
             precision: Precision::F32,
             lyapunov: true,
             workgroup_size: 100,
+            lanes: 1,
         };
         assert!(shader_source(v).is_err());
+        assert!(shader_source(Variant {
+            workgroup_size: 64,
+            lanes: 3,
+            ..v
+        })
+        .is_err());
     }
 }
