@@ -120,3 +120,124 @@ pub fn periodic_ids(sol: &EnsembleSolution, tol: f64) -> Vec<usize> {
         })
         .collect()
 }
+
+/// f64 with an unfused multiply-add (`a * b + c`, two roundings): the arithmetic of an adapter
+/// whose f64 `fma` is not fused (lavapipe), for a bit-for-bit reference.
+#[derive(Clone, Copy, Debug, PartialEq, PartialOrd)]
+pub struct Unfused(pub f64);
+
+impl std::ops::Add for Unfused {
+    type Output = Unfused;
+    fn add(self, o: Unfused) -> Unfused {
+        Unfused(self.0 + o.0)
+    }
+}
+impl std::ops::Sub for Unfused {
+    type Output = Unfused;
+    fn sub(self, o: Unfused) -> Unfused {
+        Unfused(self.0 - o.0)
+    }
+}
+impl std::ops::Mul for Unfused {
+    type Output = Unfused;
+    fn mul(self, o: Unfused) -> Unfused {
+        Unfused(self.0 * o.0)
+    }
+}
+impl std::ops::Div for Unfused {
+    type Output = Unfused;
+    fn div(self, o: Unfused) -> Unfused {
+        Unfused(self.0 / o.0)
+    }
+}
+impl std::ops::Neg for Unfused {
+    type Output = Unfused;
+    fn neg(self) -> Unfused {
+        Unfused(-self.0)
+    }
+}
+impl gearwear::dynamics::rk4::Real for Unfused {
+    const ZERO: Self = Unfused(0.0);
+    const ONE: Self = Unfused(1.0);
+    const TWO: Self = Unfused(2.0);
+    const FUSED: bool = false;
+    fn from_f64(v: f64) -> Self {
+        Unfused(v)
+    }
+    fn to_f64(self) -> f64 {
+        self.0
+    }
+    fn madd(a: Self, b: Self, c: Self) -> Self {
+        Unfused(a.0 * b.0 + c.0)
+    }
+    fn sqrt(self) -> Self {
+        Unfused(self.0.sqrt())
+    }
+    fn ln(self) -> Self {
+        Unfused(self.0.ln())
+    }
+    fn abs(self) -> Self {
+        Unfused(self.0.abs())
+    }
+    fn is_finite(self) -> bool {
+        self.0.is_finite()
+    }
+}
+
+/// Poincaré points and final state of trajectory `i` of `problem`, integrated with the
+/// reference step `rk4::step_tangent` in arithmetic `R` (the recording semantics of
+/// COMMON.md; the tangent is carried so the state arithmetic matches a Lyapunov run).
+pub fn reference_poincare<R: gearwear::dynamics::rk4::Real>(
+    problem: &EnsembleProblem,
+    i: usize,
+) -> (Vec<[f64; 2]>, [f64; 2]) {
+    use gearwear::dynamics::rk4::{self, forcing_table, NodeTable, State, StepParams};
+    let s = &problem.settings;
+    let t = &problem.trajectories[i];
+    let table = NodeTable::<R>::from_nodes(&problem.stiffness[t.stiffness_index as usize]);
+    let c = forcing_table::<R>(s.steps_per_period, problem.psi_rad);
+    let p = StepParams::<R>::from_trajectory(t, s.steps_per_period);
+    let mut st = State::new(R::from_f64(t.x0), R::from_f64(t.v0));
+    let mut points = Vec::new();
+    for period in 0..s.periods {
+        for j in 0..s.steps_per_period as usize {
+            let cc = [c[2 * j], c[2 * j + 1], c[2 * j + 2]];
+            rk4::step_tangent(&mut st, &p, table.step_nodes(j), cc);
+        }
+        let n = rk4::tangent_norm(st.dx, st.dv);
+        st.dx = st.dx / n;
+        st.dv = st.dv / n;
+        if period >= s.periods - s.poincare_points {
+            points.push([st.x.to_f64(), st.v.to_f64()]);
+        }
+    }
+    (points, [st.x.to_f64(), st.v.to_f64()])
+}
+
+/// Largest |a - b| over the Poincaré points of trajectory `i`, with `a`'s points shifted by
+/// the smallest number of periods `s` in `0..=8` that brings them within `tol` (else the
+/// best-fitting shift), and that shift. A subharmonic
+/// (period-n) orbit reached through a different transient is the same orbit entered at another
+/// phase: its points are the same, shifted by whole periods.
+pub fn orbit_diff(a: &EnsembleSolution, b: &EnsembleSolution, i: usize, tol: f64) -> (f64, usize) {
+    let pa: Vec<[f64; 2]> = a.poincare_of(i).collect();
+    let pb: Vec<[f64; 2]> = b.poincare_of(i).collect();
+    (0..=8usize.min(pa.len() / 2))
+        .map(|s| {
+            let d = (0..pa.len() - s)
+                .map(|k| {
+                    (pa[k + s][0] - pb[k][0])
+                        .abs()
+                        .max((pa[k + s][1] - pb[k][1]).abs())
+                })
+                .fold(0.0, f64::max);
+            (d, s)
+        })
+        .fold((f64::INFINITY, 0), |m, x| {
+            if m.0 <= tol || m.0 <= x.0 {
+                m
+            } else {
+                x
+            }
+        })
+}

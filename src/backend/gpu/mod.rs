@@ -120,6 +120,12 @@ impl GpuBackend {
         &self.ctx.adapter
     }
 
+    /// Destroy the device, as a driver reset or a removed GPU would: every later
+    /// [`Backend::solve`] fails with [`Error::Gpu`]. For fault-injection tests of the callers.
+    pub fn destroy_device(&self) {
+        self.ctx.device.destroy();
+    }
+
     /// Trajectories per invocation this backend uses.
     pub fn lanes(&self) -> u32 {
         self.options.lanes.unwrap_or(if self.ctx.adapter.hardware {

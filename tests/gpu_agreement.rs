@@ -1,0 +1,128 @@
+//! GPU against the CPU reference on lavapipe (or any adapter): the same problem, the same
+//! recording semantics, the same numbers.
+//!
+//! Tolerances (issue 4): Poincaré points of periodic trajectories within 1e-4 in f32 and
+//! within 1e-9 in f64. The f32 shader mirrors `rk4` operation for operation, so on lavapipe
+//! the f32 results come out bit-identical; the test asserts the issue's tolerance and prints
+//! the measured figures. In f64 the CPU fuses its multiply-adds (`f64::mul_add`) while
+//! lavapipe evaluates WGSL's f64 `fma` as a multiply and an add, so the two differ by about an
+//! ulp per step. The f64 test first shows that this is the only difference: every trajectory
+//! of the GPU run equals, bit for bit, the reference step run in one of the two arithmetics
+//! (fused: the CPU backend; unfused: [`gpu_support::Unfused`]). On a stable periodic orbit
+//! the ulp differences decay; but where a chaotic transient ends on one of several coexisting
+//! attractors, rounding decides which one, and f64 itself cannot say which is right. Those
+//! trajectories (the GPU and CPU orbits are different orbits, both periodic) are counted and
+//! must stay rare; every other periodic trajectory is held to 1e-9.
+
+mod gpu_support;
+
+use gearwear::backend::cpu::CpuBackend;
+use gearwear::backend::gpu::GpuOptions;
+use gearwear::backend::{Backend, TrajectoryStatus};
+use gearwear::dynamics::Precision;
+use gpu_support::*;
+
+/// Four wear states (stiffness reductions 0, 5, 10, 15 %) x 1024 loads over [0.02, 0.10].
+fn sweep(
+    precision: Precision,
+    n: usize,
+    periods: u32,
+    transient: u32,
+) -> gearwear::dynamics::EnsembleProblem {
+    let states = [0.0, 0.05, 0.10, 0.15]
+        .iter()
+        .map(|&r| stiffness(128, r))
+        .collect();
+    load_sweep(n, settings(precision, periods, transient, 32), states)
+}
+
+#[test]
+fn f32_sweep_of_4096_matches_cpu_f32() {
+    let problem = sweep(Precision::F32, 4096, 300, 200);
+    let gpu = gpu(GpuOptions::default());
+    let g = gpu.solve(&problem, &|_| {}).unwrap();
+    let c = CpuBackend::new().solve(&problem, &|_| {}).unwrap();
+    assert_eq!(g.status, c.status);
+    let periodic = periodic_ids(&c, 1e-6);
+    let d = max_poincare_diff(&g, &c, &periodic);
+    let identical = (0..problem.len())
+        .filter(|&i| g.poincare_of(i).eq(c.poincare_of(i)) && g.series_of(i) == c.series_of(i))
+        .count();
+    eprintln!(
+        "{}: {} periodic of {}, max Poincaré difference {d:e}, {identical} bit-identical",
+        gpu.name(),
+        periodic.len(),
+        problem.len()
+    );
+    assert!(
+        periodic.len() > problem.len() / 4,
+        "the sweep should hold periodic trajectories"
+    );
+    assert!(d <= 1e-4, "f32 Poincaré difference {d:e} > 1e-4");
+    // Lyapunov exponents per period agree closely (only the logarithm's implementation differs).
+    for i in periodic {
+        let (a, b) = (
+            g.lyapunov_per_period(i).unwrap(),
+            c.lyapunov_per_period(i).unwrap(),
+        );
+        assert!((a - b).abs() < 1e-3, "trajectory {i}: lyapunov {a} vs {b}");
+    }
+}
+
+#[test]
+fn f64_sweep_matches_cpu_f64_on_periodic_trajectories() {
+    let problem = sweep(Precision::F64, 1024, 400, 300);
+    let gpu = gpu_f64(GpuOptions::default());
+    let g = gpu.solve(&problem, &|_| {}).unwrap();
+    let c = CpuBackend::new().solve(&problem, &|_| {}).unwrap();
+    assert_eq!(g.status, c.status);
+    assert!(g.status.iter().all(|s| *s == TrajectoryStatus::Finished));
+
+    // The adapter's f64 arithmetic is one of the two models, for every trajectory.
+    let fused = g.final_state[0] == c.final_state[0];
+    for i in 0..problem.len() {
+        let (points, last) = if fused {
+            (c.poincare_of(i).collect(), c.final_state[i])
+        } else {
+            reference_poincare::<Unfused>(&problem, i)
+        };
+        assert_eq!(
+            g.final_state[i], last,
+            "trajectory {i} (fused model: {fused})"
+        );
+        assert!(g.poincare_of(i).eq(points.into_iter()), "trajectory {i}");
+    }
+
+    // Periodic: the recorded points repeat to 1e-12, i.e. the orbit has converged.
+    let periodic = periodic_ids(&c, 1e-12);
+    assert!(periodic.len() > problem.len() / 4);
+    let mut worst = 0.0_f64;
+    let mut shifted = Vec::new();
+    for &i in &periodic {
+        let (d, shift) = orbit_diff(&g, &c, i, 1e-9);
+        worst = worst.max(d);
+        if shift == 0 {
+            let (a, b) = (
+                g.lyapunov_per_period(i).unwrap(),
+                c.lyapunov_per_period(i).unwrap(),
+            );
+            assert!((a - b).abs() < 1e-9, "trajectory {i}: lyapunov {a} vs {b}");
+        } else {
+            shifted.push(i);
+        }
+    }
+    eprintln!(
+        "{}: f64 model {}, {} periodic of {}, max Poincaré difference {worst:e} ({} reached \
+         their subharmonic orbit at another phase: {shifted:?})",
+        gpu.name(),
+        if fused { "fused" } else { "unfused" },
+        periodic.len(),
+        problem.len(),
+        shifted.len(),
+    );
+    assert!(worst <= 1e-9, "f64 Poincaré difference {worst:e} > 1e-9");
+    assert!(
+        shifted.len() * 100 <= periodic.len(),
+        "phase shifts are rare"
+    );
+}

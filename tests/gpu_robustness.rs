@@ -1,0 +1,175 @@
+//! The GPU backend's contract beyond the numbers: divergence handling, results independent of
+//! how the work is split (batches, dispatches, workgroups, lanes), progress reports, a lost
+//! device as an error value.
+
+mod gpu_support;
+
+use gearwear::backend::cpu::CpuBackend;
+use gearwear::backend::gpu::GpuOptions;
+use gearwear::backend::{Backend, TrajectoryStatus};
+use gearwear::dynamics::{EnsembleProblem, Precision, TrajectoryParams};
+use gearwear::Error;
+use gpu_support::*;
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// 257 trajectories (not a multiple of any lane or workgroup count) on three wear states, every
+/// fifth one undamped and driven hard at resonance so it grows past the divergence bound.
+fn mixed_problem(precision: Precision) -> EnsembleProblem {
+    let mut p = load_sweep(
+        257,
+        settings(precision, 120, 60, 16),
+        vec![
+            stiffness(128, 0.0),
+            stiffness(128, 0.07),
+            stiffness(128, 0.14),
+        ],
+    );
+    p.settings.divergence_bound = 50.0;
+    for (i, t) in p.trajectories.iter_mut().enumerate() {
+        if i % 5 == 2 {
+            *t = TrajectoryParams {
+                damping: 0.0,
+                fh: 5.0,
+                backlash: 0.0,
+                stiffness_index: t.stiffness_index,
+                ..TrajectoryParams::study_light_load()
+            };
+        }
+    }
+    p
+}
+
+#[test]
+fn diverging_trajectories_are_marked_zeroed_and_leave_the_others_alone() {
+    for precision in [Precision::F32, Precision::F64] {
+        let p = mixed_problem(precision);
+        let g = gpu_f64(GpuOptions::default()).solve(&p, &|_| {}).unwrap();
+        let c = CpuBackend::new().solve(&p, &|_| {}).unwrap();
+        assert_eq!(g.status, c.status, "{precision}");
+        let diverged: Vec<usize> = (0..p.len())
+            .filter(|&i| g.status[i] == TrajectoryStatus::Diverged)
+            .collect();
+        assert_eq!(
+            diverged,
+            (2..p.len()).step_by(5).collect::<Vec<_>>(),
+            "{precision}"
+        );
+        for &i in &diverged {
+            assert!(g.poincare_of(i).all(|q| q == [0.0, 0.0]));
+            assert!(g.series_of(i).iter().all(|&x| x == 0.0));
+            assert_eq!(g.final_state[i], [0.0, 0.0]);
+            assert_eq!(g.lyapunov_log_sum[i], 0.0);
+        }
+        assert!(g.poincare.iter().chain(&g.series).all(|v| v.is_finite()));
+        // The others are exactly what they are without the diverging neighbours.
+        let mut calm = p.clone();
+        calm.trajectories = (0..p.len())
+            .filter(|i| i % 5 != 2)
+            .map(|i| p.trajectories[i])
+            .collect();
+        let gc = gpu_f64(GpuOptions::default())
+            .solve(&calm, &|_| {})
+            .unwrap();
+        for (k, i) in (0..p.len()).filter(|i| i % 5 != 2).enumerate() {
+            assert!(
+                g.poincare_of(i).eq(gc.poincare_of(k)),
+                "{precision} trajectory {i}"
+            );
+            assert_eq!(g.final_state[i], gc.final_state[k]);
+        }
+    }
+}
+
+#[test]
+fn results_do_not_depend_on_batches_dispatches_workgroups_or_lanes() {
+    for precision in [Precision::F32, Precision::F64] {
+        let p = mixed_problem(precision);
+        let reference = gpu_f64(GpuOptions::default()).solve(&p, &|_| {}).unwrap();
+        let splits = [
+            (Some(100), Some(7), 32, Some(1)),
+            (Some(64), Some(1), 256, Some(2)),
+            (Some(33), None, 128, Some(4)),
+            (None, Some(120), 64, Some(1)),
+        ];
+        for (max_batch, ppd, wg, lanes) in splits {
+            let options = GpuOptions {
+                max_batch,
+                periods_per_dispatch: ppd,
+                workgroup_size: wg,
+                lanes,
+                ..GpuOptions::default()
+            };
+            let s = gpu_f64(options.clone()).solve(&p, &|_| {}).unwrap();
+            assert_eq!(s, reference, "{precision} {options:?}");
+        }
+    }
+}
+
+#[test]
+fn progress_counts_trajectory_periods_up_to_the_total() {
+    let p = mixed_problem(Precision::F32);
+    let seen = AtomicU64::new(0);
+    let calls = AtomicU64::new(0);
+    let options = GpuOptions {
+        max_batch: Some(100),
+        periods_per_dispatch: Some(10),
+        ..GpuOptions::default()
+    };
+    gpu(options)
+        .solve(&p, &|done| {
+            let before = seen.swap(done, Ordering::SeqCst);
+            assert!(done > before, "progress must increase: {before} -> {done}");
+            calls.fetch_add(1, Ordering::SeqCst);
+        })
+        .unwrap();
+    assert_eq!(seen.load(Ordering::SeqCst), 257 * 120);
+    // Three batches of twelve dispatches each.
+    assert_eq!(calls.load(Ordering::SeqCst), 36);
+}
+
+#[test]
+fn a_lost_device_is_an_error_not_a_panic_or_a_hang() {
+    let p = mixed_problem(Precision::F32);
+    let backend = gpu(GpuOptions::default());
+    backend.solve(&p, &|_| {}).unwrap();
+    backend.destroy_device();
+    match backend.solve(&p, &|_| {}) {
+        Err(Error::Gpu(m)) => assert!(
+            m.contains("lost") || m.contains("destroyed") || m.contains("invalid"),
+            "{m}"
+        ),
+        other => panic!("expected Error::Gpu, got {other:?}"),
+    }
+}
+
+#[test]
+fn bad_options_and_problems_are_errors() {
+    assert!(gearwear::backend::gpu::GpuBackend::new(
+        GpuOptions {
+            workgroup_size: 100,
+            ..GpuOptions::default()
+        },
+        false
+    )
+    .is_err());
+    assert!(gearwear::backend::gpu::GpuBackend::new(
+        GpuOptions {
+            lanes: Some(3),
+            ..GpuOptions::default()
+        },
+        false
+    )
+    .is_err());
+    let mut p = mixed_problem(Precision::F32);
+    p.trajectories[3].stiffness_index = 9;
+    assert!(matches!(
+        gpu(GpuOptions::default()).solve(&p, &|_| {}),
+        Err(Error::InvalidInput { .. })
+    ));
+    let empty = EnsembleProblem {
+        trajectories: vec![],
+        ..mixed_problem(Precision::F32)
+    };
+    let s = gpu(GpuOptions::default()).solve(&empty, &|_| {}).unwrap();
+    assert_eq!(s.len, 0);
+}
