@@ -2,6 +2,7 @@
 //! same [`EnsembleSolution`]; swapping CPU for GPU changes one argument.
 
 pub mod gpu;
+pub mod select;
 
 use crate::dynamics::EnsembleProblem;
 use crate::error::Result;
