@@ -1,0 +1,140 @@
+//! The parameters an ensemble may vary, with their names, CSV columns and allowed domains.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+
+/// A parameter that `--sweep` and `--sample` may vary (and `--load` etc. may fix).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Param {
+    /// Mean load `F_m` (dimensionless).
+    Load,
+    /// Wear cycles `N` of the pinion (cycles).
+    WearCycles,
+    /// Archard wear coefficient `k_w`, m²/N.
+    WearCoefficient,
+    /// Mesh frequency ratio `w_h` (dimensionless).
+    Omega,
+    /// Damping ratio `xi` (dimensionless).
+    Damping,
+    /// Half backlash `b` (dimensionless).
+    Backlash,
+    /// Excitation amplitude factor `f_h` (dimensionless).
+    Fh,
+    /// Initial displacement `x(0)` (dimensionless).
+    X0,
+    /// Initial velocity `x'(0)` (dimensionless).
+    V0,
+}
+
+impl Param {
+    /// Every parameter, in the fixed order used for random streams and value arrays.
+    pub const ALL: [Param; 9] = [
+        Param::Load,
+        Param::WearCycles,
+        Param::WearCoefficient,
+        Param::Omega,
+        Param::Damping,
+        Param::Backlash,
+        Param::Fh,
+        Param::X0,
+        Param::V0,
+    ];
+
+    /// Position in [`Param::ALL`]; also the parameter word of its random stream.
+    pub fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The name used in `--sweep NAME=...` and `--sample NAME=...`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Param::Load => "load",
+            Param::WearCycles => "wear_cycles",
+            Param::WearCoefficient => "wear_coefficient",
+            Param::Omega => "omega",
+            Param::Damping => "damping",
+            Param::Backlash => "backlash",
+            Param::Fh => "fh",
+            Param::X0 => "x0",
+            Param::V0 => "v0",
+        }
+    }
+
+    /// The column name in `trajectories.csv` (with the unit where there is one).
+    pub fn column(self) -> &'static str {
+        match self {
+            Param::WearCoefficient => "wear_coefficient_m2_per_n",
+            p => p.name(),
+        }
+    }
+
+    /// Axis label with unit, for plots.
+    pub fn label(self) -> &'static str {
+        match self {
+            Param::Load => "mean load F_m (-)",
+            Param::WearCycles => "wear cycles N (cycles)",
+            Param::WearCoefficient => "wear coefficient k_w (m^2/N)",
+            Param::Omega => "mesh frequency ratio w_h (-)",
+            Param::Damping => "damping ratio xi (-)",
+            Param::Backlash => "half backlash b (-)",
+            Param::Fh => "excitation factor f_h (-)",
+            Param::X0 => "initial displacement x0 (-)",
+            Param::V0 => "initial velocity v0 (-)",
+        }
+    }
+
+    /// Look a parameter up by its name (or its CSV column name).
+    pub fn parse(name: &str, what: &str) -> Result<Param> {
+        let n = name.trim();
+        Param::ALL
+            .iter()
+            .copied()
+            .find(|p| p.name() == n || p.column() == n)
+            .ok_or_else(|| {
+                Error::invalid(
+                    what,
+                    format!("`{name}`"),
+                    format!("one of {}", Param::ALL.map(|p| p.name()).join(", ")),
+                )
+            })
+    }
+
+    /// The closed domain `[lo, hi]` a value of this parameter must lie in: the model's domain
+    /// (`TrajectoryParams::validate`) for the dynamics parameters; `[0, 1e12]` cycles and
+    /// `[0, 1e-9]` m²/N for wear (Archard coefficients of lubricated steel are 1e-18..1e-13).
+    pub fn domain(self) -> (f64, f64) {
+        match self {
+            Param::Load | Param::Fh => (-10.0, 10.0),
+            Param::Damping => (0.0, 10.0),
+            Param::Omega => (1e-3, 100.0),
+            Param::Backlash => (0.0, 1e3),
+            Param::X0 | Param::V0 => (-1e3, 1e3),
+            Param::WearCycles => (0.0, 1e12),
+            Param::WearCoefficient => (0.0, 1e-9),
+        }
+    }
+
+    /// Check that `value` is finite and in [`Param::domain`]; `field` names where it came from.
+    pub fn check(self, field: &str, value: f64) -> Result<f64> {
+        let (lo, hi) = self.domain();
+        if value.is_finite() && value >= lo && value <= hi {
+            Ok(value)
+        } else {
+            Err(Error::invalid(
+                field,
+                value,
+                format!("finite, in [{lo}, {hi}] for {}", self.name()),
+            ))
+        }
+    }
+}
+
+impl std::fmt::Display for Param {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// One value per [`Param`], indexed by [`Param::index`].
+pub type ParamValues = [f64; 9];

@@ -1,0 +1,287 @@
+//! `--shard I/N`: shard `I` (0-based) of `N` computes the contiguous id range
+//! `[I total / N, (I + 1) total / N)`, so shards are disjoint, cover every id once, and differ in
+//! size by at most one trajectory. Detected from SLURM job arrays and Kubernetes Indexed Jobs;
+//! an explicit `--shard` wins.
+
+use crate::error::{Error, Result};
+use serde::{Deserialize, Serialize};
+use std::ops::Range;
+
+/// One shard of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Shard {
+    /// 0-based index, `< count`.
+    pub index: u64,
+    /// Number of shards, >= 1.
+    pub count: u64,
+}
+
+/// Largest shard count accepted.
+pub const MAX_SHARDS: u64 = 1_000_000;
+
+impl Shard {
+    /// The whole run as one shard.
+    pub const WHOLE: Shard = Shard { index: 0, count: 1 };
+
+    /// A checked shard.
+    pub fn new(index: u64, count: u64, field: &str) -> Result<Shard> {
+        if count == 0 || count > MAX_SHARDS {
+            return Err(Error::invalid(
+                field,
+                format!("{index}/{count}"),
+                format!("shard count N in [1, {MAX_SHARDS}]"),
+            ));
+        }
+        if index >= count {
+            return Err(Error::invalid(
+                field,
+                format!("{index}/{count}"),
+                "0 <= I < N (shard indices are 0-based)",
+            ));
+        }
+        Ok(Shard { index, count })
+    }
+
+    /// Parse `I/N`.
+    pub fn parse(text: &str) -> Result<Shard> {
+        let bad = || {
+            Error::invalid(
+                "--shard",
+                format!("`{text}`"),
+                "I/N with whole numbers 0 <= I < N",
+            )
+        };
+        let (i, n) = text.split_once('/').ok_or_else(bad)?;
+        let i: u64 = i.trim().parse().map_err(|_| bad())?;
+        let n: u64 = n.trim().parse().map_err(|_| bad())?;
+        Shard::new(i, n, "--shard")
+    }
+
+    /// The ids of this shard out of `total`.
+    pub fn range(&self, total: u64) -> Range<u64> {
+        let edge = |k: u64| ((k as u128 * total as u128) / self.count as u128) as u64;
+        edge(self.index)..edge(self.index + 1)
+    }
+
+    /// Whether this is the whole run.
+    pub fn is_whole(&self) -> bool {
+        self.count == 1
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// Where the shard came from (for messages).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ShardOrigin {
+    /// `--shard I/N`.
+    Flag,
+    /// SLURM job array variables.
+    Slurm,
+    /// Kubernetes Indexed Job (`JOB_COMPLETION_INDEX`).
+    Kubernetes,
+    /// No sharding.
+    None,
+}
+
+/// Decide the shard from the explicit flag, else the environment (`env` looks a variable up).
+///
+/// - SLURM: `SLURM_ARRAY_TASK_ID` with `SLURM_ARRAY_TASK_COUNT`, or with
+///   `SLURM_ARRAY_TASK_MIN`/`MAX` (index `ID - MIN` of `MAX - MIN + 1`; arrays with a step,
+///   `--array=0-9:2`, need `--shard`).
+/// - Kubernetes: `JOB_COMPLETION_INDEX` with the count from `shard_count` (`--shard-count`, or
+///   `[ensemble] shards` in the config) — the pod does not see the Job's `completions`.
+pub fn detect(
+    flag: Option<Shard>,
+    shard_count: Option<u64>,
+    env: &dyn Fn(&str) -> Option<String>,
+) -> Result<(Shard, ShardOrigin)> {
+    if let Some(s) = flag {
+        return Ok((s, ShardOrigin::Flag));
+    }
+    let num = |name: &str| -> Result<Option<u64>> {
+        match env(name) {
+            None => Ok(None),
+            Some(v) if v.trim().is_empty() => Ok(None),
+            Some(v) => v
+                .trim()
+                .parse::<u64>()
+                .map(Some)
+                .map_err(|_| Error::invalid(name, format!("`{v}`"), "a whole number")),
+        }
+    };
+    if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
+        if let Some(n) = shard_count {
+            return Ok((
+                Shard::new(id, n, "SLURM_ARRAY_TASK_ID/--shard-count")?,
+                ShardOrigin::Slurm,
+            ));
+        }
+        if let Some(n) = num("SLURM_ARRAY_TASK_COUNT")? {
+            let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
+            let max = num("SLURM_ARRAY_TASK_MAX")?;
+            if let Some(max) = max {
+                if max - min + 1 != n {
+                    return Err(Error::invalid(
+                        "SLURM_ARRAY_TASK_COUNT",
+                        n,
+                        format!(
+                            "MAX - MIN + 1 = {} (an array with a step or a list of indices: \
+                             pass --shard I/N explicitly)",
+                            max - min + 1
+                        ),
+                    ));
+                }
+            }
+            let idx = id.checked_sub(min).ok_or_else(|| {
+                Error::invalid(
+                    "SLURM_ARRAY_TASK_ID",
+                    id,
+                    format!(">= SLURM_ARRAY_TASK_MIN ({min})"),
+                )
+            })?;
+            return Ok((
+                Shard::new(idx, n, "SLURM_ARRAY_TASK_ID/COUNT")?,
+                ShardOrigin::Slurm,
+            ));
+        }
+        if let (Some(min), Some(max)) = (num("SLURM_ARRAY_TASK_MIN")?, num("SLURM_ARRAY_TASK_MAX")?)
+        {
+            if max < min || id < min || id > max {
+                return Err(Error::invalid(
+                    "SLURM_ARRAY_TASK_ID",
+                    id,
+                    format!("in [SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_MAX] = [{min}, {max}]"),
+                ));
+            }
+            return Ok((
+                Shard::new(id - min, max - min + 1, "SLURM_ARRAY_TASK_ID")?,
+                ShardOrigin::Slurm,
+            ));
+        }
+        return Err(Error::invalid(
+            "SLURM_ARRAY_TASK_ID",
+            id,
+            "accompanied by SLURM_ARRAY_TASK_COUNT or SLURM_ARRAY_TASK_MIN/MAX, or --shard-count",
+        ));
+    }
+    if let Some(idx) = num("JOB_COMPLETION_INDEX")? {
+        let n = shard_count.ok_or_else(|| {
+            Error::invalid(
+                "JOB_COMPLETION_INDEX",
+                idx,
+                "with the shard count given by --shard-count N (the Job's `completions`) \
+                 or `shards` in the [ensemble] config section",
+            )
+        })?;
+        return Ok((
+            Shard::new(idx, n, "JOB_COMPLETION_INDEX/--shard-count")?,
+            ShardOrigin::Kubernetes,
+        ));
+    }
+    if let Some(n) = shard_count {
+        if n != 1 {
+            return Err(Error::invalid(
+                "--shard-count",
+                n,
+                "1, or run under a SLURM array / Kubernetes Indexed Job, or give --shard I/N",
+            ));
+        }
+    }
+    Ok((Shard::WHOLE, ShardOrigin::None))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::collections::HashMap;
+
+    fn env(pairs: &[(&str, &str)]) -> impl Fn(&str) -> Option<String> {
+        let m: HashMap<String, String> = pairs
+            .iter()
+            .map(|(a, b)| (a.to_string(), b.to_string()))
+            .collect();
+        move |k| m.get(k).cloned()
+    }
+
+    #[test]
+    fn ranges_partition_the_ids() {
+        for total in [0u64, 1, 7, 100, 1001] {
+            for n in 1..=9 {
+                let mut next = 0;
+                for i in 0..n {
+                    let r = Shard::new(i, n, "t").unwrap().range(total);
+                    assert_eq!(r.start, next);
+                    assert!(r.end - r.start <= total / n + 1);
+                    next = r.end;
+                }
+                assert_eq!(next, total);
+            }
+        }
+    }
+
+    #[test]
+    fn parse_and_errors() {
+        assert_eq!(Shard::parse("2/5").unwrap(), Shard { index: 2, count: 5 });
+        assert!(Shard::parse("5/5")
+            .unwrap_err()
+            .to_string()
+            .contains("0-based"));
+        assert!(Shard::parse("x/5").is_err());
+        assert!(Shard::parse("1/0").is_err());
+        assert!(Shard::parse("3").is_err());
+    }
+
+    #[test]
+    fn detection_order_and_variables() {
+        let none = env(&[]);
+        assert_eq!(detect(None, None, &none).unwrap().0, Shard::WHOLE);
+        let slurm = env(&[
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_COUNT", "4"),
+        ]);
+        assert_eq!(
+            detect(None, None, &slurm).unwrap(),
+            (Shard { index: 3, count: 4 }, ShardOrigin::Slurm)
+        );
+        let slurm1 = env(&[
+            ("SLURM_ARRAY_TASK_ID", "5"),
+            ("SLURM_ARRAY_TASK_MIN", "1"),
+            ("SLURM_ARRAY_TASK_MAX", "8"),
+        ]);
+        assert_eq!(
+            detect(None, None, &slurm1).unwrap().0,
+            Shard { index: 4, count: 8 }
+        );
+        let step = env(&[
+            ("SLURM_ARRAY_TASK_ID", "4"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+            ("SLURM_ARRAY_TASK_MIN", "0"),
+            ("SLURM_ARRAY_TASK_MAX", "4"),
+        ]);
+        assert!(detect(None, None, &step)
+            .unwrap_err()
+            .to_string()
+            .contains("--shard I/N"));
+        let k8s = env(&[("JOB_COMPLETION_INDEX", "2")]);
+        assert!(detect(None, None, &k8s)
+            .unwrap_err()
+            .to_string()
+            .contains("--shard-count"));
+        assert_eq!(
+            detect(None, Some(6), &k8s).unwrap(),
+            (Shard { index: 2, count: 6 }, ShardOrigin::Kubernetes)
+        );
+        let flag = Shard { index: 0, count: 2 };
+        assert_eq!(
+            detect(Some(flag), None, &slurm).unwrap(),
+            (flag, ShardOrigin::Flag)
+        );
+        let bad = env(&[("SLURM_ARRAY_TASK_ID", "x")]);
+        assert!(detect(None, None, &bad).is_err());
+    }
+}

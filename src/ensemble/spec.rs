@@ -1,0 +1,249 @@
+//! The parsed description of an ensemble run: fixed values, sweeps, samples, seed, integration
+//! settings and the stiffness source. Everything that decides the results is here, so the run id
+//! ([`super::run_id`]) is a hash of it.
+//!
+//! ## Trajectory ids
+//! The grid is the cartesian product of the sweeps in the order given, the **first `--sweep`
+//! varying slowest** (row-major, like nested loops with the last sweep innermost). Each grid
+//! point holds `replicates` Monte Carlo draws (`--trajectories`, 1 without it). Trajectory
+//! `id = grid_index * replicates + replicate`, so ids `0 .. total` enumerate the ensemble and a
+//! trajectory's values are a function of its id (and the seed) alone.
+
+use super::param::{Param, ParamValues};
+use super::sample::Sample;
+use super::sweep::Sweep;
+use crate::dynamics::{IntegrationSettings, StiffnessRepresentation};
+use crate::error::{Error, Result};
+use crate::fourier::FourierSeries;
+use serde::{Deserialize, Serialize};
+
+/// Largest ensemble one run may describe.
+pub const MAX_TRAJECTORIES: u64 = 10_000_000_000;
+
+/// Where the trajectories' stiffness comes from.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum StiffnessSource {
+    /// The configured gear pair, worn by Archard's law: each trajectory's wear severity is mapped
+    /// onto a table of wear states ([`super::wear_states`]).
+    Gear {
+        /// Fourier series or exact curve at the nodes.
+        representation: StiffnessRepresentation,
+        /// Harmonics of the series.
+        harmonics: usize,
+    },
+    /// A user-supplied Fourier file (`--stiffness FILE`): one stiffness for every trajectory.
+    File {
+        /// The series read from the file (its content, not its path, identifies the run).
+        series: FourierSeries,
+    },
+}
+
+/// A complete ensemble description.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleSpec {
+    /// Value of every parameter not varied (indexed by [`Param::index`]).
+    pub fixed: ParamValues,
+    /// Excitation phase `psi`, rad (shared).
+    pub psi_rad: f64,
+    /// Grid axes, first slowest.
+    pub sweeps: Vec<Sweep>,
+    /// Monte Carlo distributions.
+    pub samples: Vec<Sample>,
+    /// Monte Carlo draws per grid point (>= 1).
+    pub replicates: u64,
+    /// Seed of the counter-based generator.
+    pub seed: u64,
+    /// Integration settings (shared).
+    pub settings: IntegrationSettings,
+    /// Stiffness source.
+    pub stiffness: StiffnessSource,
+}
+
+impl EnsembleSpec {
+    /// Number of grid points (1 without sweeps).
+    pub fn grid_points(&self) -> u64 {
+        self.sweeps.iter().map(|s| s.n).product()
+    }
+
+    /// Number of trajectories.
+    pub fn total(&self) -> u64 {
+        self.grid_points() * self.replicates
+    }
+
+    /// The varied parameters in output-column order: sweeps first, then samples, as given.
+    pub fn varied(&self) -> Vec<Param> {
+        self.sweeps
+            .iter()
+            .map(|s| s.param)
+            .chain(self.samples.iter().map(|s| s.param))
+            .collect()
+    }
+
+    /// Whether `p` varies across the ensemble.
+    pub fn varies(&self, p: Param) -> bool {
+        self.varied().contains(&p)
+    }
+
+    /// Index along each sweep of trajectory `id`'s grid point.
+    pub fn grid_coords(&self, id: u64) -> Vec<u64> {
+        let mut g = id / self.replicates;
+        let mut out = vec![0; self.sweeps.len()];
+        for (j, s) in self.sweeps.iter().enumerate().rev() {
+            out[j] = g % s.n;
+            g /= s.n;
+        }
+        out
+    }
+
+    /// Every parameter's value for trajectory `id`.
+    pub fn values(&self, id: u64) -> Result<ParamValues> {
+        let mut v = self.fixed;
+        for (s, k) in self.sweeps.iter().zip(self.grid_coords(id)) {
+            v[s.param.index()] = s.value(k);
+        }
+        for s in &self.samples {
+            v[s.param.index()] = s.draw(self.seed, id)?;
+        }
+        Ok(v)
+    }
+
+    /// Check consistency: no parameter varied twice, sizes in range, fixed values in domain,
+    /// settings valid, a stiffness file only with constant wear.
+    pub fn validate(&self) -> Result<()> {
+        self.settings.validate()?;
+        if !self.psi_rad.is_finite() {
+            return Err(Error::invalid("--psi", self.psi_rad, "finite"));
+        }
+        for p in Param::ALL {
+            p.check(
+                &format!("--{}", p.name().replace('_', "-")),
+                self.fixed[p.index()],
+            )?;
+        }
+        let varied = self.varied();
+        for (i, p) in varied.iter().enumerate() {
+            if varied[..i].contains(p) {
+                return Err(Error::invalid(
+                    "--sweep/--sample",
+                    p.name(),
+                    "each parameter varied by at most one --sweep or --sample",
+                ));
+            }
+        }
+        if self.replicates == 0 {
+            return Err(Error::invalid("--trajectories", 0, ">= 1"));
+        }
+        let total = self
+            .sweeps
+            .iter()
+            .try_fold(self.replicates, |acc, s| acc.checked_mul(s.n))
+            .filter(|t| *t <= MAX_TRAJECTORIES);
+        if total.is_none() {
+            return Err(Error::invalid(
+                "ensemble size (grid points x --trajectories)",
+                format!("{} x {}", self.grid_points_saturating(), self.replicates),
+                format!("<= {MAX_TRAJECTORIES}"),
+            ));
+        }
+        if let StiffnessSource::File { .. } = self.stiffness {
+            for p in [Param::WearCycles, Param::WearCoefficient] {
+                if self.varies(p) {
+                    return Err(Error::invalid(
+                        format!("--sweep/--sample {}", p.name()),
+                        "with --stiffness FILE",
+                        "no wear variation: a stiffness file is one fixed stiffness; \
+                         leave out --stiffness to wear the configured gear pair",
+                    ));
+                }
+            }
+            if self.fixed[Param::WearCycles.index()] != 0.0 {
+                return Err(Error::invalid(
+                    "--wear-cycles",
+                    self.fixed[Param::WearCycles.index()],
+                    "0 with --stiffness FILE (the file is the stiffness)",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    fn grid_points_saturating(&self) -> u64 {
+        self.sweeps.iter().fold(1u64, |a, s| a.saturating_mul(s.n))
+    }
+
+    /// Trajectory-steps of the whole ensemble (for throughput figures).
+    pub fn steps_per_trajectory(&self) -> u64 {
+        self.settings.periods as u64 * self.settings.steps_per_period as u64
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::TrajectoryParams;
+
+    pub(crate) fn spec() -> EnsembleSpec {
+        let p = TrajectoryParams::study_light_load();
+        EnsembleSpec {
+            fixed: [
+                p.load, 0.0, 1e-16, p.omega, p.damping, p.backlash, p.fh, 0.0, 0.0,
+            ],
+            psi_rad: 0.0,
+            sweeps: vec![
+                Sweep::parse("load=0.02:0.1:3").unwrap(),
+                Sweep::parse("omega=0.5:1.5:4").unwrap(),
+            ],
+            samples: vec![Sample::parse("backlash=uniform:0.4:0.6").unwrap()],
+            replicates: 2,
+            seed: 42,
+            settings: IntegrationSettings::default(),
+            stiffness: StiffnessSource::Gear {
+                representation: StiffnessRepresentation::Fourier,
+                harmonics: 10,
+            },
+        }
+    }
+
+    #[test]
+    fn ids_are_row_major_with_replicates_innermost() {
+        let s = spec();
+        s.validate().unwrap();
+        assert_eq!(s.total(), 24);
+        assert_eq!(s.grid_coords(0), vec![0, 0]);
+        assert_eq!(s.grid_coords(1), vec![0, 0]);
+        assert_eq!(s.grid_coords(2), vec![0, 1]);
+        assert_eq!(s.grid_coords(8), vec![1, 0]);
+        assert_eq!(s.grid_coords(23), vec![2, 3]);
+        let v = s.values(23).unwrap();
+        assert_eq!(v[Param::Load.index()], 0.1);
+        assert_eq!(v[Param::Omega.index()], 1.5);
+        let b = v[Param::Backlash.index()];
+        assert!((0.4..=0.6).contains(&b));
+        assert_eq!(s.values(23).unwrap(), v);
+        assert_ne!(s.values(22).unwrap()[Param::Backlash.index()], b);
+        assert_eq!(s.varied(), vec![Param::Load, Param::Omega, Param::Backlash]);
+    }
+
+    #[test]
+    fn conflicts_are_errors() {
+        let mut s = spec();
+        s.samples
+            .push(Sample::parse("load=normal:0.05:0.01").unwrap());
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("at most one"));
+        let mut s = spec();
+        s.sweeps = vec![Sweep::parse("load=0:1:100000000").unwrap(); 2];
+        s.sweeps[1].param = Param::Omega;
+        s.sweeps[1].lo = 1.0;
+        s.sweeps[1].hi = 1.0;
+        assert!(s
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("ensemble size"));
+    }
+}
