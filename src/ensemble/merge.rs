@@ -1,0 +1,194 @@
+//! `gearwear merge DIR... --out DIR`: combine the output directories of the shards of one run
+//! into the result a single machine would have written: the same `trajectories.csv` (rows sorted
+//! by id), `bifurcation.csv`, `wear_bins.csv`, plots, and `summary.json` identical except for
+//! its `timing` object.
+//!
+//! Refused, with a message naming the directories: shards of different runs (run ids differ),
+//! shard counts that disagree, a shard given twice, a missing shard, an unfinished shard.
+
+use super::checkpoint::{prepare, DirMode, Manifest};
+use super::output::{finalize, FinalInputs, Summary, Timing, ShardTiming};
+use super::runner::{batch_files, host_bytes_per_trajectory};
+use super::shard::Shard;
+use crate::error::{Error, Result};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Merge the shard directories `dirs` into `out`.
+pub fn merge(dirs: &[PathBuf], out: &Path, mode: DirMode) -> Result<Summary> {
+    let started = Instant::now();
+    if dirs.is_empty() {
+        return Err(Error::invalid("merge DIR...", "(none)", "at least one shard directory"));
+    }
+    let mut shards: Vec<(Manifest, PathBuf)> = Vec::new();
+    for d in dirs {
+        let m = Manifest::load(d).map_err(|e| match e {
+            Error::Io { .. } => Error::Inconsistent(format!(
+                "{} is not a gearwear ensemble output (no readable manifest.json): {e}",
+                d.display()
+            )),
+            e => e,
+        })?;
+        shards.push((m, d.clone()));
+    }
+    let (first, first_dir) = (&shards[0].0, &shards[0].1);
+    for (m, d) in &shards[1..] {
+        if m.run_id != first.run_id {
+            return Err(Error::Inconsistent(format!(
+                "{} holds run {} but {} holds run {}: shards of different runs \
+                 (the config, flags, seed or gearwear version differ)",
+                d.display(),
+                m.run_id,
+                first_dir.display(),
+                first.run_id
+            )));
+        }
+        if m.shard.count != first.shard.count {
+            return Err(Error::Inconsistent(format!(
+                "{} is shard {} but {} is shard {}: the shard counts differ",
+                d.display(),
+                m.shard,
+                first_dir.display(),
+                first.shard
+            )));
+        }
+    }
+    let n = first.shard.count;
+    let mut by_index: Vec<Option<usize>> = vec![None; n as usize];
+    for (k, (m, d)) in shards.iter().enumerate() {
+        let slot = &mut by_index[m.shard.index as usize];
+        if let Some(prev) = *slot {
+            return Err(Error::Inconsistent(format!(
+                "shard {} given twice: {} and {}",
+                m.shard,
+                shards[prev].1.display(),
+                d.display()
+            )));
+        }
+        *slot = Some(k);
+    }
+    let missing: Vec<String> = by_index
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(i, _)| format!("{i}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::Inconsistent(format!(
+            "missing shard{} {} of run {} ({} of {n} given)",
+            if missing.len() > 1 { "s" } else { "" },
+            missing.join(", "),
+            first.run_id,
+            shards.len()
+        )));
+    }
+    for (m, d) in &shards {
+        if !m.complete || (m.completed.len() as u64) < m.batches {
+            return Err(Error::Inconsistent(format!(
+                "shard {} in {} is unfinished ({} of {} batches); rerun it with --resume",
+                m.shard,
+                d.display(),
+                m.completed.len(),
+                m.batches
+            )));
+        }
+        let expect = m.shard.range(m.total_trajectories);
+        if (m.first_id, m.end_id) != (expect.start, expect.end) {
+            return Err(Error::Inconsistent(format!(
+                "{}: ids {}..{} do not match shard {} ({}..{})",
+                d.display(),
+                m.first_id,
+                m.end_id,
+                m.shard,
+                expect.start,
+                expect.end
+            )));
+        }
+    }
+    for d in dirs {
+        if same_dir(d, out) {
+            return Err(Error::invalid(
+                "--out",
+                out.display(),
+                "a directory other than the shard directories",
+            ));
+        }
+    }
+    let order: Vec<&(Manifest, PathBuf)> = by_index.iter().map(|k| &shards[k.unwrap_or(0)]).collect();
+    let (mut rows, mut poincare) = (Vec::new(), Vec::new());
+    let mut shard_timing = Vec::new();
+    let mut backends: Vec<String> = Vec::new();
+    let mut compute = 0.0;
+    let mut wall = 0.0;
+    for (m, d) in &order {
+        let (r, p) = batch_files(m, d);
+        rows.extend(r);
+        poincare.extend(p);
+        let s: Option<Summary> = std::fs::read_to_string(d.join("summary.json"))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok());
+        let (w, c) = s
+            .map(|s| (s.timing.wall_time_s, s.timing.compute_time_s))
+            .unwrap_or((0.0, m.compute_seconds()));
+        compute += c;
+        wall += w;
+        for b in &m.backends {
+            if !backends.contains(b) {
+                backends.push(b.clone());
+            }
+        }
+        shard_timing.push(ShardTiming {
+            index: m.shard.index,
+            dir: d.display().to_string(),
+            wall_time_s: w,
+            compute_time_s: c,
+            backends: m.backends.clone(),
+        });
+    }
+    // The merged directory is the whole run as one shard, already complete.
+    let mut merged = first.clone();
+    merged.shard = Shard::WHOLE;
+    merged.first_id = 0;
+    merged.end_id = first.total_trajectories;
+    merged.batches = 0;
+    merged.completed.clear();
+    merged.backends = backends.clone();
+    merged.complete = false;
+    let merged = prepare(out, mode, merged)?;
+    let steps = merged.total_trajectories * merged.spec.steps_per_trajectory();
+    let timing = Timing {
+        wall_time_s: wall + started.elapsed().as_secs_f64(),
+        compute_time_s: compute,
+        trajectory_steps: steps,
+        trajectory_steps_per_s: if compute > 0.0 { steps as f64 / compute } else { 0.0 },
+        backends,
+        batch_size: first.batch_size,
+        host_bytes_per_trajectory_in_batch: host_bytes_per_trajectory(&merged.spec.settings),
+        peak_rss_bytes: super::output::peak_rss_bytes(),
+        shards: shard_timing,
+    };
+    let summary = finalize(
+        out,
+        &FinalInputs {
+            spec: &merged.spec,
+            run_id: &merged.run_id,
+            wear: &merged.wear_states,
+            backend_family: &merged.backend_family,
+            shard: None,
+            rows,
+            poincare,
+            timing,
+        },
+    )?;
+    let mut done = merged;
+    done.complete = true;
+    done.save(out)?;
+    Ok(summary)
+}
+
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}

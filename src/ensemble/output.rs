@@ -1,0 +1,760 @@
+//! Output files of an ensemble: `trajectories.csv`, `summary.json`, `bifurcation.csv`,
+//! `wear_bins.csv` and the SVG plots, all assembled by streaming over the finished batch files
+//! (never holding the ensemble in memory) and written atomically.
+//!
+//! `summary.json` is deterministic except for its `timing` object (wall time, throughput,
+//! backend and adapter names, memory): two runs of the same inputs — whole, sharded and merged,
+//! resumed, any batch size — give byte-identical files once `timing` is removed, and identical
+//! `trajectories.csv`, `bifurcation.csv`, `wear_bins.csv` and plots.
+
+use super::param::Param;
+use super::sample::Sample;
+use super::shard::Shard;
+use super::spec::EnsembleSpec;
+use super::sweep::Sweep;
+use super::wear_states::WearStatesInfo;
+use crate::dynamics::{IntegrationSettings, Precision};
+use crate::error::{Error, Result};
+use crate::report::csv::format_num;
+use crate::report::plot::Plot;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Format tag of `summary.json`.
+pub const SUMMARY_FORMAT: &str = "gearwear-ensemble-summary/1";
+
+/// Most Poincaré points per trajectory kept for the bifurcation diagram.
+pub const BIFURCATION_POINTS: usize = 64;
+/// Most points drawn in `bifurcation.svg` (the CSV has all).
+pub const MAX_PLOT_POINTS: usize = 200_000;
+/// Most cells drawn in `regime_map.svg`.
+pub const MAX_MAP_CELLS: u64 = 262_144;
+/// Wear-cycle bins when wear cycles vary continuously.
+pub const WEAR_BINS: usize = 20;
+/// Distinct swept wear-cycle values up to which each gets its own bin.
+pub const MAX_EXACT_WEAR_BINS: u64 = 64;
+
+/// The class of a trajectory, as written in `trajectories.csv` (kebab-case, the names of
+/// `analysis::Regime`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Class {
+    /// Periodic with a detected period (in mesh periods).
+    Periodic,
+    /// Quasi-periodic.
+    QuasiPeriodic,
+    /// Chaotic.
+    Chaotic,
+    /// The indicators disagree or the run is too short to tell.
+    Unresolved,
+    /// Non-finite or beyond the divergence bound.
+    Diverged,
+}
+
+impl Class {
+    /// Every class, in summary order.
+    pub const ALL: [Class; 5] = [
+        Class::Periodic,
+        Class::QuasiPeriodic,
+        Class::Chaotic,
+        Class::Unresolved,
+        Class::Diverged,
+    ];
+
+    /// The kebab-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Class::Periodic => "periodic",
+            Class::QuasiPeriodic => "quasi-periodic",
+            Class::Chaotic => "chaotic",
+            Class::Unresolved => "unresolved",
+            Class::Diverged => "diverged",
+        }
+    }
+
+    /// Parse a kebab-case name.
+    pub fn parse(s: &str) -> Option<Class> {
+        Class::ALL.into_iter().find(|c| c.name() == s)
+    }
+
+    /// Quasi-periodic or chaotic: what "non-periodic motion" counts.
+    pub fn is_non_periodic(self) -> bool {
+        matches!(self, Class::QuasiPeriodic | Class::Chaotic)
+    }
+}
+
+/// What the classifier says about one trajectory (the columns of `trajectories.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Outcome {
+    /// Class.
+    pub class: Class,
+    /// Period in mesh periods, for periodic trajectories.
+    pub period: Option<u32>,
+    /// Largest Lyapunov exponent per mesh period.
+    pub lyapunov_per_period: Option<f64>,
+    /// Dominant response frequency over the mesh frequency.
+    pub dominant_frequency_ratio: Option<f64>,
+}
+
+impl Outcome {
+    /// A diverged trajectory: nothing else is known.
+    pub fn diverged() -> Outcome {
+        Outcome {
+            class: Class::Diverged,
+            period: None,
+            lyapunov_per_period: None,
+            dominant_frequency_ratio: None,
+        }
+    }
+}
+
+/// The header of `trajectories.csv` for `spec`.
+pub fn header(spec: &EnsembleSpec) -> String {
+    let mut cols = vec!["id".to_string()];
+    cols.extend(spec.varied().iter().map(|p| p.column().to_string()));
+    cols.extend(
+        ["class", "period", "lyapunov_per_period", "dominant_frequency_ratio"].map(String::from),
+    );
+    cols.join(",") + "\n"
+}
+
+fn opt_num(v: Option<f64>) -> String {
+    match v {
+        Some(x) if x.is_finite() => format_num(x),
+        _ => String::new(),
+    }
+}
+
+/// One row of `trajectories.csv` (with its newline). Non-finite numbers become empty cells.
+pub fn format_row(spec: &EnsembleSpec, id: u64, values: &[f64; 9], o: &Outcome) -> String {
+    let mut s = id.to_string();
+    for p in spec.varied() {
+        s.push(',');
+        s.push_str(&format_num(values[p.index()]));
+    }
+    s.push(',');
+    s.push_str(o.class.name());
+    s.push(',');
+    if let Some(p) = o.period {
+        s.push_str(&p.to_string());
+    }
+    s.push(',');
+    s.push_str(&opt_num(o.lyapunov_per_period));
+    s.push(',');
+    s.push_str(&opt_num(o.dominant_frequency_ratio));
+    s.push('\n');
+    s
+}
+
+/// A parsed row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Trajectory id.
+    pub id: u64,
+    /// The varied parameters' values, in [`EnsembleSpec::varied`] order.
+    pub varied: Vec<f64>,
+    /// Class.
+    pub class: Class,
+    /// Period.
+    pub period: Option<u32>,
+}
+
+/// Parse a row written by [`format_row`]; `where_` names the file for errors.
+pub fn parse_row(line: &str, n_varied: usize, where_: &Path) -> Result<Row> {
+    let bad = |why: &str| Error::Parse {
+        path: where_.to_path_buf(),
+        message: format!("{why} in row `{line}`"),
+    };
+    let f: Vec<&str> = line.split(',').collect();
+    if f.len() != n_varied + 5 {
+        return Err(bad(&format!(
+            "{} fields, expected {}",
+            f.len(),
+            n_varied + 5
+        )));
+    }
+    let id = f[0].parse().map_err(|_| bad("bad id"))?;
+    let varied = f[1..=n_varied]
+        .iter()
+        .map(|s| s.parse::<f64>().map_err(|_| bad("bad parameter value")))
+        .collect::<Result<Vec<_>>>()?;
+    let class = Class::parse(f[n_varied + 1]).ok_or_else(|| bad("unknown class"))?;
+    let p = f[n_varied + 2];
+    let period = if p.is_empty() {
+        None
+    } else {
+        Some(p.parse().map_err(|_| bad("bad period"))?)
+    };
+    Ok(Row {
+        id,
+        varied,
+        class,
+        period,
+    })
+}
+
+/// A file written by streaming, then fsynced and renamed over its target (like
+/// [`crate::report::write_atomic`], for files too large to build in memory).
+pub struct AtomicWriter {
+    path: PathBuf,
+    w: BufWriter<tempfile::NamedTempFile>,
+}
+
+impl AtomicWriter {
+    /// Start writing `path` (a temp file in the same directory).
+    pub fn create(path: &Path) -> Result<AtomicWriter> {
+        let dir = path.parent().unwrap_or(Path::new("."));
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
+        Ok(AtomicWriter {
+            path: path.to_path_buf(),
+            w: BufWriter::with_capacity(1 << 20, tmp),
+        })
+    }
+
+    /// Append bytes.
+    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
+        self.w
+            .write_all(bytes)
+            .map_err(|e| Error::io(&self.path, e))
+    }
+
+    /// Flush, fsync and rename into place.
+    pub fn finish(self) -> Result<()> {
+        let path = self.path;
+        let tmp = self
+            .w
+            .into_inner()
+            .map_err(|e| Error::io(&path, e.into_error()))?;
+        tmp.as_file().sync_all().map_err(|e| Error::io(&path, e))?;
+        tmp.persist(&path).map_err(|e| Error::io(&path, e.error))?;
+        if let Some(d) = path.parent() {
+            if let Ok(f) = std::fs::File::open(d) {
+                let _ = f.sync_all();
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Counts of one group of trajectories.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Counts {
+    /// Trajectories in the group.
+    pub trajectories: u64,
+    /// By class, every class listed.
+    pub counts_by_class: BTreeMap<Class, u64>,
+    /// Periodic trajectories by period (mesh periods).
+    pub counts_by_period: BTreeMap<u32, u64>,
+    /// Fraction quasi-periodic or chaotic (0 for an empty group).
+    pub non_periodic_fraction: f64,
+}
+
+impl Counts {
+    fn new() -> Counts {
+        Counts {
+            counts_by_class: Class::ALL.into_iter().map(|c| (c, 0)).collect(),
+            ..Counts::default()
+        }
+    }
+
+    fn add(&mut self, class: Class, period: Option<u32>) {
+        self.trajectories += 1;
+        *self.counts_by_class.entry(class).or_default() += 1;
+        if class == Class::Periodic {
+            if let Some(p) = period {
+                *self.counts_by_period.entry(p).or_default() += 1;
+            }
+        }
+    }
+
+    fn close(&mut self) {
+        let np: u64 = self
+            .counts_by_class
+            .iter()
+            .filter(|(c, _)| c.is_non_periodic())
+            .map(|(_, n)| n)
+            .sum();
+        self.non_periodic_fraction = if self.trajectories > 0 {
+            np as f64 / self.trajectories as f64
+        } else {
+            0.0
+        };
+    }
+}
+
+/// One wear-cycle bin of the summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct WearBin {
+    /// Lower edge, cycles (inclusive).
+    pub wear_cycles_lo: f64,
+    /// Upper edge, cycles (inclusive for the last bin, else exclusive).
+    pub wear_cycles_hi: f64,
+    /// Counts in the bin.
+    #[serde(flatten)]
+    pub counts: Counts,
+}
+
+/// Wall time, throughput and where it ran: the part of `summary.json` that differs between
+/// runs of the same inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Timing {
+    /// Wall-clock seconds of the command (the sum over shards after a merge).
+    pub wall_time_s: f64,
+    /// Seconds spent integrating and classifying (over all sessions of a resumed run; the sum
+    /// over shards after a merge).
+    pub compute_time_s: f64,
+    /// `trajectories x periods x S`.
+    pub trajectory_steps: u64,
+    /// `trajectory_steps / compute_time_s`: end-to-end throughput including classification.
+    pub trajectory_steps_per_s: f64,
+    /// Backends (with adapters) that computed the batches.
+    pub backends: Vec<String>,
+    /// Trajectories per batch.
+    pub batch_size: u64,
+    /// Estimated host bytes per trajectory of a batch in flight (results + parameters + row).
+    pub host_bytes_per_trajectory_in_batch: u64,
+    /// Peak resident memory of the process, bytes (Linux `VmHWM`; absent elsewhere).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_rss_bytes: Option<u64>,
+    /// Per shard, after a merge.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shards: Vec<ShardTiming>,
+}
+
+/// One shard's figures in a merged summary.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ShardTiming {
+    /// Shard index.
+    pub index: u64,
+    /// Its directory.
+    pub dir: String,
+    /// Its timing.
+    pub wall_time_s: f64,
+    /// Its compute time.
+    pub compute_time_s: f64,
+    /// Its backends.
+    pub backends: Vec<String>,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Format tag.
+    pub format: String,
+    /// Run id.
+    pub run_id: String,
+    /// gearwear version.
+    pub gearwear_version: String,
+    /// Present for one shard of a sharded run.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    /// Trajectories in these files.
+    pub trajectories: u64,
+    /// Trajectories of the whole run.
+    pub total_trajectories: u64,
+    /// Varied parameters (CSV column names), in column order.
+    pub varied: Vec<String>,
+    /// Values of the parameters that do not vary (and `psi_rad`).
+    pub fixed: BTreeMap<String, f64>,
+    /// The sweeps (first slowest).
+    pub sweeps: Vec<Sweep>,
+    /// The Monte Carlo samples.
+    pub samples: Vec<Sample>,
+    /// Draws per grid point.
+    pub replicates: u64,
+    /// Seed.
+    pub seed: u64,
+    /// Integration settings.
+    pub settings: IntegrationSettings,
+    /// Precision.
+    pub precision: Precision,
+    /// `cpu` or `gpu`.
+    pub backend_family: String,
+    /// Wear states and their errors.
+    pub wear_states: WearStatesInfo,
+    /// Counts over every trajectory.
+    pub overall: Counts,
+    /// Counts per wear-cycle bin (one bin when wear cycles are fixed).
+    pub wear_cycle_bins: Vec<WearBin>,
+    /// Files written besides this one.
+    pub files: Vec<String>,
+    /// Notes (plots skipped and why).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+    /// The non-deterministic part.
+    pub timing: Timing,
+}
+
+/// What [`finalize`] needs.
+pub struct FinalInputs<'a> {
+    /// The ensemble.
+    pub spec: &'a EnsembleSpec,
+    /// Run id.
+    pub run_id: &'a str,
+    /// Wear states.
+    pub wear: &'a WearStatesInfo,
+    /// `cpu` / `gpu`.
+    pub backend_family: &'a str,
+    /// The shard, `None` for a whole run (or a merge).
+    pub shard: Option<Shard>,
+    /// Batch row files, in id order.
+    pub rows: Vec<PathBuf>,
+    /// Batch Poincaré files (1-D sweeps), in id order.
+    pub poincare: Vec<PathBuf>,
+    /// Timing to record.
+    pub timing: Timing,
+}
+
+fn lines(path: &Path) -> Result<impl Iterator<Item = Result<String>>> {
+    let f = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let p = path.to_path_buf();
+    Ok(BufReader::with_capacity(1 << 16, f)
+        .lines()
+        .map(move |l| l.map_err(|e| Error::io(&p, e))))
+}
+
+/// Regime-map category of a trajectory: periodic 1..4, periodic 5+, then the other classes.
+fn category(class: Class, period: Option<u32>) -> usize {
+    match (class, period) {
+        (Class::Periodic, Some(p @ 1..=4)) => p as usize - 1,
+        (Class::Periodic, _) => 4,
+        (Class::QuasiPeriodic, _) => 5,
+        (Class::Chaotic, _) => 6,
+        (Class::Unresolved, _) => 7,
+        (Class::Diverged, _) => 8,
+    }
+}
+
+const CATEGORY_NAMES: [&str; 9] = [
+    "period 1",
+    "period 2",
+    "period 3",
+    "period 4",
+    "period 5+",
+    "quasi-periodic",
+    "chaotic",
+    "unresolved",
+    "diverged",
+];
+const CATEGORY_COLORS: [(u8, u8, u8); 9] = [
+    (0, 114, 178),
+    (86, 180, 233),
+    (0, 158, 115),
+    (153, 204, 153),
+    (120, 120, 200),
+    (230, 159, 0),
+    (213, 94, 0),
+    (180, 180, 180),
+    (0, 0, 0),
+];
+
+/// How trajectories are binned by wear cycles.
+enum Binning {
+    Fixed(f64),
+    Values(Vec<f64>),
+    Even { lo: f64, hi: f64 },
+}
+
+impl Binning {
+    fn edges(&self) -> Vec<(f64, f64)> {
+        match self {
+            Binning::Fixed(v) => vec![(*v, *v)],
+            Binning::Values(v) => v.iter().map(|x| (*x, *x)).collect(),
+            Binning::Even { lo, hi } => (0..WEAR_BINS)
+                .map(|i| {
+                    let a = lo + (hi - lo) * i as f64 / WEAR_BINS as f64;
+                    let b = if i + 1 == WEAR_BINS {
+                        *hi
+                    } else {
+                        lo + (hi - lo) * (i + 1) as f64 / WEAR_BINS as f64
+                    };
+                    (a, b)
+                })
+                .collect(),
+        }
+    }
+
+    fn bin(&self, x: f64) -> usize {
+        match self {
+            Binning::Fixed(_) => 0,
+            Binning::Values(v) => v
+                .binary_search_by(|p| p.total_cmp(&x))
+                .unwrap_or_else(|i| i.min(v.len() - 1)),
+            Binning::Even { lo, hi } => {
+                if hi > lo {
+                    (((x - lo) / (hi - lo) * WEAR_BINS as f64).floor() as usize).min(WEAR_BINS - 1)
+                } else {
+                    0
+                }
+            }
+        }
+    }
+}
+
+/// Assemble every output file in `out` from the batch files.
+pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
+    let spec = inp.spec;
+    let varied = spec.varied();
+    let nv = varied.len();
+    let wear_col = varied.iter().position(|p| *p == Param::WearCycles);
+    let mut notes = Vec::new();
+    let mut files = vec!["trajectories.csv".to_string()];
+
+    // Regime map (2-D sweeps): majority category per grid cell.
+    let map_dims = (spec.sweeps.len() == 2).then(|| (spec.sweeps[0].n, spec.sweeps[1].n));
+    let mut map: Option<Vec<[u32; 9]>> = match map_dims {
+        Some((a, b)) if a * b <= MAX_MAP_CELLS => Some(vec![[0; 9]; (a * b) as usize]),
+        Some((a, b)) => {
+            notes.push(format!(
+                "regime_map.svg not drawn: {a} x {b} cells exceed {MAX_MAP_CELLS} (see trajectories.csv)"
+            ));
+            None
+        }
+        None => None,
+    };
+
+    // Pass 1: trajectories.csv, overall counts, wear-cycle range, regime map.
+    let mut w = AtomicWriter::create(&out.join("trajectories.csv"))?;
+    w.write(header(spec).as_bytes())?;
+    let mut overall = Counts::new();
+    let (mut wmin, mut wmax) = (f64::INFINITY, f64::NEG_INFINITY);
+    let mut next_id: Option<u64> = None;
+    for path in &inp.rows {
+        for line in lines(path)? {
+            let line = line?;
+            let row = parse_row(&line, nv, path)?;
+            if let Some(n) = next_id {
+                if row.id <= n {
+                    return Err(Error::Inconsistent(format!(
+                        "{}: id {} follows id {n}: batch files out of order or duplicated",
+                        path.display(),
+                        row.id
+                    )));
+                }
+            }
+            next_id = Some(row.id);
+            overall.add(row.class, row.period);
+            if let Some(c) = wear_col {
+                wmin = wmin.min(row.varied[c]);
+                wmax = wmax.max(row.varied[c]);
+            }
+            if let Some(m) = map.as_mut() {
+                let g = spec.grid_coords(row.id);
+                m[(g[0] * spec.sweeps[1].n + g[1]) as usize][category(row.class, row.period)] += 1;
+            }
+            w.write(line.as_bytes())?;
+            w.write(b"\n")?;
+        }
+    }
+    w.finish()?;
+    overall.close();
+
+    // Pass 2: wear-cycle bins.
+    let binning = match (wear_col, spec.sweeps.iter().find(|s| s.param == Param::WearCycles)) {
+        (None, _) => Binning::Fixed(spec.fixed[Param::WearCycles.index()]),
+        (Some(_), Some(s)) if s.n <= MAX_EXACT_WEAR_BINS => {
+            Binning::Values((0..s.n).map(|k| s.value(k)).collect())
+        }
+        (Some(_), _) if wmin <= wmax => Binning::Even { lo: wmin, hi: wmax },
+        (Some(_), _) => Binning::Even { lo: 0.0, hi: 0.0 },
+    };
+    let edges = binning.edges();
+    let mut bins: Vec<Counts> = edges.iter().map(|_| Counts::new()).collect();
+    match wear_col {
+        None => bins[0] = overall.clone(),
+        Some(c) => {
+            for path in &inp.rows {
+                for line in lines(path)? {
+                    let row = parse_row(&line?, nv, path)?;
+                    bins[binning.bin(row.varied[c])].add(row.class, row.period);
+                }
+            }
+            for b in &mut bins {
+                b.close();
+            }
+        }
+    }
+    let wear_cycle_bins: Vec<WearBin> = edges
+        .iter()
+        .zip(bins)
+        .map(|(&(lo, hi), counts)| WearBin {
+            wear_cycles_lo: lo,
+            wear_cycles_hi: hi,
+            counts,
+        })
+        .collect();
+
+    // Wear bins table and the Monte Carlo plot.
+    if wear_col.is_some() {
+        let mut t = String::from(
+            "wear_cycles_lo,wear_cycles_hi,trajectories,periodic,quasi_periodic,chaotic,unresolved,diverged,non_periodic_fraction\n",
+        );
+        for b in &wear_cycle_bins {
+            let c = &b.counts.counts_by_class;
+            t.push_str(&format!(
+                "{},{},{},{},{},{},{},{},{}\n",
+                format_num(b.wear_cycles_lo),
+                format_num(b.wear_cycles_hi),
+                b.counts.trajectories,
+                c[&Class::Periodic],
+                c[&Class::QuasiPeriodic],
+                c[&Class::Chaotic],
+                c[&Class::Unresolved],
+                c[&Class::Diverged],
+                format_num(b.counts.non_periodic_fraction)
+            ));
+        }
+        crate::report::write_text_atomic(&out.join("wear_bins.csv"), &t)?;
+        files.push("wear_bins.csv".into());
+        if !spec.samples.is_empty() || spec.replicates > 1 {
+            let pts: Vec<(f64, f64)> = wear_cycle_bins
+                .iter()
+                .filter(|b| b.counts.trajectories > 0)
+                .map(|b| {
+                    (
+                        0.5 * (b.wear_cycles_lo + b.wear_cycles_hi),
+                        b.counts.non_periodic_fraction,
+                    )
+                })
+                .collect();
+            let mut p = Plot::new(
+                "Probability of non-periodic motion (quasi-periodic or chaotic)",
+                Param::WearCycles.label(),
+                "fraction of trajectories (-)",
+            )
+            .line("", pts.clone())
+            .points("per wear-cycle bin", pts, 4);
+            p.y_range = Some((0.0, 1.0));
+            p.save_svg(&out.join("non_periodic_vs_wear.svg"))?;
+            files.push("non_periodic_vs_wear.svg".into());
+        }
+    }
+
+    // Bifurcation diagram (1-D sweeps).
+    if spec.sweeps.len() == 1 && !inp.poincare.is_empty() {
+        let s = &spec.sweeps[0];
+        let mut w = AtomicWriter::create(&out.join("bifurcation.csv"))?;
+        w.write(format!("id,{},poincare_x\n", s.param.column()).as_bytes())?;
+        let total_pts = spec.total().saturating_mul(BIFURCATION_POINTS as u64);
+        let stride = (total_pts / MAX_PLOT_POINTS as u64).max(1);
+        let mut pts = Vec::new();
+        for path in &inp.poincare {
+            for line in lines(path)? {
+                let line = line?;
+                let mut f = line.split(',');
+                let id: u64 = f
+                    .next()
+                    .and_then(|t| t.parse().ok())
+                    .ok_or_else(|| Error::Parse {
+                        path: path.clone(),
+                        message: format!("bad id in `{line}`"),
+                    })?;
+                let xval = s.value(spec.grid_coords(id)[0]);
+                let xs = format_num(xval);
+                for (k, t) in f.enumerate() {
+                    let y: f64 = t.parse().map_err(|_| Error::Parse {
+                        path: path.clone(),
+                        message: format!("bad value `{t}`"),
+                    })?;
+                    w.write(format!("{id},{xs},{t}\n").as_bytes())?;
+                    if (id * BIFURCATION_POINTS as u64 + k as u64) % stride == 0 {
+                        pts.push((xval, y));
+                    }
+                }
+            }
+        }
+        w.finish()?;
+        files.push("bifurcation.csv".into());
+        Plot::new(
+            &format!("Bifurcation diagram: Poincare x against {}", s.param.name()),
+            s.param.label(),
+            "Poincare section x (-)",
+        )
+        .points("", pts, 1)
+        .save_svg(&out.join("bifurcation.svg"))?;
+        files.push("bifurcation.svg".into());
+    }
+
+    // Regime map (2-D sweeps).
+    if let (Some(m), Some((_, n1))) = (map.as_ref(), map_dims) {
+        let (s0, s1) = (&spec.sweeps[0], &spec.sweeps[1]);
+        let mut cells: Vec<Vec<(f64, f64)>> = vec![Vec::new(); 9];
+        for (i, c) in m.iter().enumerate() {
+            let total: u32 = c.iter().sum();
+            if total == 0 {
+                continue;
+            }
+            let best = (0..9).max_by_key(|&k| (c[k], std::cmp::Reverse(k))).unwrap_or(0);
+            let (i0, i1) = (i as u64 / n1, i as u64 % n1);
+            cells[best].push((s0.value(i0), s1.value(i1)));
+        }
+        let dx = if s0.n > 1 { s0.step().abs() } else { 1.0 };
+        let dy = if s1.n > 1 { s1.step().abs() } else { 1.0 };
+        let mut p = Plot::new(
+            &format!(
+                "Regime map{}",
+                if spec.replicates > 1 { " (majority of the draws per cell)" } else { "" }
+            ),
+            s0.param.label(),
+            s1.param.label(),
+        );
+        for (k, pts) in cells.into_iter().enumerate() {
+            if !pts.is_empty() {
+                p = p.cells(CATEGORY_NAMES[k], pts, dx, dy, CATEGORY_COLORS[k]);
+            }
+        }
+        let (lo0, hi0) = (s0.lo.min(s0.hi) - dx / 2.0, s0.lo.max(s0.hi) + dx / 2.0);
+        let (lo1, hi1) = (s1.lo.min(s1.hi) - dy / 2.0, s1.lo.max(s1.hi) + dy / 2.0);
+        p.x_range = Some((lo0, hi0));
+        p.y_range = Some((lo1, hi1));
+        p.save_svg(&out.join("regime_map.svg"))?;
+        files.push("regime_map.svg".into());
+    }
+    if spec.sweeps.len() > 2 {
+        notes.push("no plot for a sweep over more than 2 parameters (see trajectories.csv)".into());
+    }
+
+    let mut fixed = BTreeMap::new();
+    for p in Param::ALL {
+        if !varied.contains(&p) {
+            fixed.insert(p.column().to_string(), spec.fixed[p.index()]);
+        }
+    }
+    fixed.insert("psi_rad".into(), spec.psi_rad);
+    let summary = Summary {
+        format: SUMMARY_FORMAT.into(),
+        run_id: inp.run_id.into(),
+        gearwear_version: env!("CARGO_PKG_VERSION").into(),
+        shard: inp.shard,
+        trajectories: overall.trajectories,
+        total_trajectories: spec.total(),
+        varied: varied.iter().map(|p| p.column().to_string()).collect(),
+        fixed,
+        sweeps: spec.sweeps.clone(),
+        samples: spec.samples.clone(),
+        replicates: spec.replicates,
+        seed: spec.seed,
+        settings: spec.settings.clone(),
+        precision: spec.settings.precision,
+        backend_family: inp.backend_family.into(),
+        wear_states: inp.wear.clone(),
+        overall,
+        wear_cycle_bins,
+        files,
+        notes,
+        timing: inp.timing.clone(),
+    };
+    crate::report::write_json_atomic(&out.join("summary.json"), &summary)?;
+    Ok(summary)
+}
+
+/// Peak resident set size of this process in bytes (Linux `/proc/self/status` `VmHWM`).
+pub fn peak_rss_bytes() -> Option<u64> {
+    let s = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
