@@ -181,8 +181,7 @@ pub fn classify(
     } else {
         &[][..]
     };
-    if points.iter().flatten().any(|v| !v.is_finite()) || series.iter().any(|v| !v.is_finite())
-    {
+    if points.iter().flatten().any(|v| !v.is_finite()) || series.iter().any(|v| !v.is_finite()) {
         return diverged("non-finite values in the recorded points or series".into());
     }
     let lyap = lyapunov::estimate(solution, i, problem);
@@ -210,7 +209,12 @@ pub fn classify(
         reason: String::new(),
     };
     let lam_txt = lyap
-        .map(|l| format!("lambda = {:+.4}/period (zero band +-{band:.4})", l.per_period))
+        .map(|l| {
+            format!(
+                "lambda = {:+.4}/period (zero band +-{band:.4})",
+                l.per_period
+            )
+        })
         .unwrap_or_else(|| "no Lyapunov exponent".into());
     let k_txt = k
         .map(|k| format!("0-1 K = {k:.3}"))
@@ -233,9 +237,8 @@ pub fn classify(
         (Some(n), _) => {
             c.regime = Regime::Periodic;
             c.period = Some(n);
-            c.reason = format!(
-                "section repeats every {n} period(s) to {tol:.1e}; {lam_txt}; {k_txt}"
-            );
+            c.reason =
+                format!("section repeats every {n} period(s) to {tol:.1e}; {lam_txt}; {k_txt}");
         }
         (None, Some(l)) => {
             let chaos_k = k.map(|k| k > ZERO_ONE_SPLIT);
@@ -247,9 +250,7 @@ pub fn classify(
                         poincare::MAX_PERIOD
                     );
                 } else {
-                    c.reason = format!(
-                        "evidence disagrees: {lam_txt} > 0 but {k_txt} (regular)"
-                    );
+                    c.reason = format!("evidence disagrees: {lam_txt} > 0 but {k_txt} (regular)");
                 }
             } else if l.per_period >= -band {
                 if chaos_k != Some(true) {
@@ -259,8 +260,7 @@ pub fn classify(
                         poincare::MAX_PERIOD
                     );
                 } else {
-                    c.reason =
-                        format!("evidence disagrees: {lam_txt} ~ 0 but {k_txt} (chaotic)");
+                    c.reason = format!("evidence disagrees: {lam_txt} ~ 0 but {k_txt} (chaotic)");
                 }
             } else {
                 c.reason = format!(

@@ -77,14 +77,7 @@ pub fn floquet_multipliers(
             forcing[2 * j + 1],
             forcing[(2 * j + 2) % (2 * s)],
         );
-        variational_step(
-            &mut state,
-            &mut t,
-            h,
-            params,
-            [k0, k1, k2],
-            [f0, f1, f2],
-        );
+        variational_step(&mut state, &mut t, h, params, [k0, k1, k2], [f0, f1, f2]);
         if !(state[0].is_finite() && state[1].is_finite()) {
             return Err(Error::Numerical(
                 "Floquet: the orbit diverged during the monodromy integration".into(),
@@ -121,13 +114,7 @@ pub fn floquet_multipliers(
 
 /// Right-hand side of the state: `(v, F_m + fh w^2 cos(.) - 2 xi v - kbar f(x))`.
 #[inline]
-fn rhs(
-    x: f64,
-    v: f64,
-    kbar: f64,
-    cosf: f64,
-    p: &crate::dynamics::TrajectoryParams,
-) -> (f64, f64) {
+fn rhs(x: f64, v: f64, kbar: f64, cosf: f64, p: &crate::dynamics::TrajectoryParams) -> (f64, f64) {
     let fx = x - x.clamp(-p.backlash, p.backlash);
     let a = p.load + p.fh * p.omega * p.omega * cosf - 2.0 * p.damping * v - kbar * fx;
     (v, a)

@@ -54,8 +54,7 @@ pub fn analyse(
     problem: &EnsembleProblem,
 ) -> TrajectoryAnalysis {
     let classification = classify(solution, i, problem);
-    if solution.status[i] == TrajectoryStatus::Diverged
-        || classification.regime == Regime::Diverged
+    if solution.status[i] == TrajectoryStatus::Diverged || classification.regime == Regime::Diverged
     {
         return TrajectoryAnalysis {
             classification,

@@ -251,9 +251,7 @@ mod tests {
         // 0.2 w_h (a period-5 sub-harmonic), amplitude 0.3, 16 samples per period, 250 periods.
         let ssp = 16;
         let x: Vec<f64> = (0..ssp * 250)
-            .map(|j| {
-                0.7 + 0.3 * (std::f64::consts::TAU * 0.2 * j as f64 / ssp as f64 + 0.4).sin()
-            })
+            .map(|j| 0.7 + 0.3 * (std::f64::consts::TAU * 0.2 * j as f64 / ssp as f64 + 0.4).sin())
             .collect();
         let s = spectrum(&x, ssp as u32);
         let d = s.dominant().unwrap();

@@ -1,13 +1,382 @@
-//! `gearwear ensemble` (being written).
+//! `gearwear ensemble`: sweeps and Monte Carlo ensembles of the gear dynamics, on the CPU or a
+//! GPU, sharded over SLURM / Kubernetes arrays, checkpointed and resumable. See docs/cluster.md.
+
+use anyhow::Context;
+use gearwear::backend::Backend;
+use gearwear::dynamics::{IntegrationSettings, Precision};
+use gearwear::ensemble::checkpoint::DirMode;
+use gearwear::ensemble::param::Param;
+use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
+use gearwear::ensemble::sample::Sample;
+use gearwear::ensemble::shard::{detect, Shard, ShardOrigin};
+use gearwear::ensemble::spec::{EnsembleSpec, StiffnessSource};
+use gearwear::ensemble::sweep::Sweep;
+use gearwear::ensemble::wear_states::{FixedStiffness, WearModel};
+use gearwear::error::Error;
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Where the ensemble runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BackendArg {
+    /// The CPU path (rayon, blocked RK4).
+    Cpu,
+    /// A GPU through wgpu; an error when none works.
+    Gpu,
+    /// A hardware GPU when there is one, else the faster CPU path (with a warning).
+    Auto,
+}
 
 /// Flags of `gearwear ensemble`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Grid axis `NAME=LO:HI:N` (repeatable; the grid is the cartesian product, the first
+    /// --sweep varying slowest). NAME: load, wear_cycles, wear_coefficient, omega, damping,
+    /// backlash, fh, x0, v0.
+    #[arg(long, value_name = "NAME=LO:HI:N")]
+    pub sweep: Vec<String>,
+    /// Monte Carlo distribution `NAME=lognormal:MEDIAN:SIGMA`, `NAME=normal:MEAN:SD` or
+    /// `NAME=uniform:LO:HI` (repeatable).
+    #[arg(long, value_name = "NAME=DIST:A:B")]
+    pub sample: Vec<String>,
+    /// Monte Carlo draws per grid point (the whole ensemble when there is no --sweep).
+    #[arg(long, value_name = "N")]
+    pub trajectories: Option<u64>,
+    /// Seed of the counter-based generator: trajectory id's draws depend on (seed, id) only.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Mean load F_m (fixed for every trajectory).
+    #[arg(long)]
+    pub load: Option<f64>,
+    /// Damping ratio xi.
+    #[arg(long)]
+    pub damping: Option<f64>,
+    /// Excitation amplitude factor f_h.
+    #[arg(long)]
+    pub fh: Option<f64>,
+    /// Mesh frequency ratio w_h.
+    #[arg(long)]
+    pub omega: Option<f64>,
+    /// Half backlash b.
+    #[arg(long)]
+    pub backlash: Option<f64>,
+    /// Initial displacement x(0).
+    #[arg(long)]
+    pub x0: Option<f64>,
+    /// Initial velocity x'(0).
+    #[arg(long)]
+    pub v0: Option<f64>,
+    /// Excitation phase psi, rad.
+    #[arg(long, value_name = "RAD")]
+    pub psi: Option<f64>,
+    /// Wear cycles N.
+    #[arg(long, value_name = "N")]
+    pub wear_cycles: Option<f64>,
+    /// Archard wear coefficient k_w, m^2/N (default: the configured, calibrated one).
+    #[arg(long, value_name = "M2_PER_N")]
+    pub wear_coefficient: Option<f64>,
+    /// Mesh periods integrated, transient included.
+    #[arg(long)]
+    pub periods: Option<u32>,
+    /// Mesh periods discarded as transient.
+    #[arg(long)]
+    pub transient: Option<u32>,
+    /// RK4 steps per mesh period S.
+    #[arg(long, value_name = "S")]
+    pub steps_per_period: Option<u32>,
+    /// A Fourier stiffness file (the JSON `fourier` object of `gearwear stiffness`) used for every
+    /// trajectory instead of the configured gear pair (no wear variation then).
+    #[arg(long, value_name = "FILE")]
+    pub stiffness: Option<PathBuf>,
+    /// cpu, gpu or auto.
+    #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
+    pub backend: BackendArg,
+    /// GPU adapter name (substring).
+    #[arg(long, value_name = "NAME")]
+    pub adapter: Option<String>,
+    /// f32 or f64 (default: f64 with --backend cpu, else f32).
+    #[arg(long)]
+    pub precision: Option<Precision>,
+    /// Print summary.json on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Output directory (also the checkpoint).
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// No progress bar, no notes on stderr.
+    #[arg(long)]
+    pub quiet: bool,
+    /// Compute shard I of N (0-based). Default: from SLURM_ARRAY_TASK_ID or
+    /// JOB_COMPLETION_INDEX, else the whole run.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
+    /// Shard count for Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX gives only the index).
+    #[arg(long, value_name = "N")]
+    pub shard_count: Option<u64>,
+    /// Continue the run in --out, skipping finished batches (a missing or empty --out starts it).
+    #[arg(long, conflicts_with = "force")]
+    pub resume: bool,
+    /// Replace gearwear's files in --out (other files there are left alone).
+    #[arg(long)]
+    pub force: bool,
+    /// Trajectories per batch (default: from available memory and the backend's limits).
+    #[arg(long, value_name = "N")]
+    pub batch_size: Option<u64>,
+}
+
+/// Parameters given as fixed values, with their flag names.
+fn fixed_flags(a: &Args) -> Vec<(Param, &'static str, Option<f64>)> {
+    vec![
+        (Param::Load, "--load", a.load),
+        (Param::Damping, "--damping", a.damping),
+        (Param::Fh, "--fh", a.fh),
+        (Param::Omega, "--omega", a.omega),
+        (Param::Backlash, "--backlash", a.backlash),
+        (Param::X0, "--x0", a.x0),
+        (Param::V0, "--v0", a.v0),
+        (Param::WearCycles, "--wear-cycles", a.wear_cycles),
+        (
+            Param::WearCoefficient,
+            "--wear-coefficient",
+            a.wear_coefficient,
+        ),
+    ]
+}
+
+/// The configuration this run uses: dynamics defaults, the wear coefficient, the canonical
+/// text hashed into the run id, and the wear model of the configured gear pair.
+struct Resolved {
+    dynamics: gearwear::dynamics::DynamicsConfig,
+    wear_coefficient_m2_per_n: f64,
+    canonical: String,
+    gear: Option<Box<dyn WearModel>>,
+}
+
+fn resolve_config(g: &super::Global, need_gear: bool) -> anyhow::Result<Resolved> {
+    gearwear::ensemble::inputs::resolve(g.config.as_deref(), need_gear)
+        .map(|r| Resolved {
+            dynamics: r.dynamics,
+            wear_coefficient_m2_per_n: r.wear_coefficient_m2_per_n,
+            canonical: r.canonical,
+            gear: r.model,
+        })
+        .map_err(Into::into)
+}
+
+/// Build the spec from the flags.
+fn build_spec(a: &Args, r: &Resolved, stiffness: StiffnessSource) -> anyhow::Result<EnsembleSpec> {
+    let d = &r.dynamics;
+    let sweeps = a
+        .sweep
+        .iter()
+        .map(|s| Sweep::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let samples = a
+        .sample
+        .iter()
+        .map(|s| Sample::parse(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let mut fixed = [0.0; 9];
+    fixed[Param::Load.index()] = d.load;
+    fixed[Param::Damping.index()] = d.damping;
+    fixed[Param::Fh.index()] = d.fh;
+    fixed[Param::Omega.index()] = d.omega;
+    fixed[Param::Backlash.index()] = d.backlash;
+    fixed[Param::X0.index()] = d.x0;
+    fixed[Param::V0.index()] = d.v0;
+    fixed[Param::WearCycles.index()] = 0.0;
+    fixed[Param::WearCoefficient.index()] = r.wear_coefficient_m2_per_n;
+    let varied: Vec<Param> = sweeps
+        .iter()
+        .map(|s| s.param)
+        .chain(samples.iter().map(|s| s.param))
+        .collect();
+    for (p, flag, v) in fixed_flags(a) {
+        if let Some(v) = v {
+            if varied.contains(&p) {
+                return Err(Error::invalid(
+                    flag,
+                    v,
+                    format!("not given together with --sweep/--sample {}", p.name()),
+                )
+                .into());
+            }
+            fixed[p.index()] = p.check(flag, v)?;
+        }
+    }
+    if !samples.is_empty() && a.trajectories.is_none() {
+        return Err(Error::invalid(
+            "--trajectories",
+            "(missing)",
+            "the number of Monte Carlo draws (per grid point), required with --sample",
+        )
+        .into());
+    }
+    let precision = a.precision.unwrap_or(match a.backend {
+        BackendArg::Cpu => Precision::F64,
+        _ => Precision::F32,
+    });
+    let mut dyn_cfg = d.clone();
+    if let Some(p) = a.periods {
+        dyn_cfg.periods = p;
+        if a.transient.is_none() {
+            dyn_cfg.transient = p / 2;
+        }
+    }
+    if let Some(t) = a.transient {
+        dyn_cfg.transient = t;
+    }
+    if let Some(s) = a.steps_per_period {
+        dyn_cfg.steps_per_period = s;
+    }
+    let settings: IntegrationSettings = dyn_cfg.settings(precision);
+    let spec = EnsembleSpec {
+        fixed,
+        psi_rad: a.psi.unwrap_or(d.psi_rad),
+        sweeps,
+        samples,
+        replicates: a.trajectories.unwrap_or(1),
+        seed: a.seed,
+        settings,
+        stiffness,
+    };
+    spec.validate()?;
+    Ok(spec)
+}
+
+/// The backend for the flags, with its family (`cpu`/`gpu`) and a warning when `auto` fell back.
+fn make_backend(
+    a: &Args,
+    precision: Precision,
+) -> anyhow::Result<(Box<dyn Backend + Send + Sync>, String, Option<String>)> {
+    gearwear::ensemble::inputs::select(
+        match a.backend {
+            BackendArg::Cpu => "cpu",
+            BackendArg::Gpu => "gpu",
+            BackendArg::Auto => "auto",
+        },
+        a.adapter.as_deref(),
+        precision,
+    )
+    .map_err(Into::into)
+}
 
 /// Run `gearwear ensemble`.
-pub fn run(_args: Args, g: &super::Global) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "`gearwear ensemble` is not available in this build yet (config: {:?})",
-        g.config
-    )
+pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
+    let file_series = match &a.stiffness {
+        Some(p) => Some(gearwear::ensemble::inputs::read_stiffness_file(p)?),
+        None => None,
+    };
+    let mut r = resolve_config(g, file_series.is_none())?;
+    let (source, model): (StiffnessSource, Box<dyn WearModel>) = match file_series {
+        Some(series) => (
+            StiffnessSource::File {
+                series: series.clone(),
+            },
+            Box::new(FixedStiffness { series }),
+        ),
+        None => (
+            StiffnessSource::Gear {
+                representation: r.dynamics.stiffness,
+                harmonics: r.dynamics.harmonics,
+            },
+            r.gear
+                .take()
+                .ok_or_else(|| anyhow::anyhow!("no wear model for the configured gear pair"))?,
+        ),
+    };
+    let spec = build_spec(&a, &r, source)?;
+    let (backend, family, warning) = make_backend(&a, spec.settings.precision)?;
+    let env = |k: &str| std::env::var(k).ok();
+    let flag = a.shard.as_deref().map(Shard::parse).transpose()?;
+    let (shard, origin) = detect(flag, a.shard_count, &env)?;
+    let quiet = a.quiet;
+    if let Some(w) = warning {
+        if !quiet {
+            eprintln!("warning: {w}");
+        }
+    }
+    if !quiet && origin != ShardOrigin::None && origin != ShardOrigin::Flag {
+        eprintln!("note: shard {shard} from the {origin:?} environment");
+    }
+    let mode = if a.resume {
+        DirMode::Resume
+    } else if a.force {
+        DirMode::Force
+    } else {
+        DirMode::Fresh
+    };
+    let runner = Runner {
+        spec: &spec,
+        config: r.canonical.clone(),
+        backend: backend.as_ref(),
+        backend_family: family,
+        model: model.as_ref(),
+        classify: &analysis_classifier,
+    };
+    let opts = RunOptions {
+        out: a.out.clone(),
+        mode,
+        batch_size: a.batch_size,
+        shard,
+        progress: !quiet && std::io::stderr().is_terminal(),
+        max_batches: None,
+    };
+    let report = runner::run(&runner, &opts)
+        .with_context(|| format!("ensemble into {}", a.out.display()))?;
+    if !quiet {
+        for n in &report.notes {
+            eprintln!("note: {n}");
+        }
+    }
+    let summary = report
+        .summary
+        .ok_or_else(|| anyhow::anyhow!("run stopped before its last batch"))?;
+    if a.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+    } else {
+        print_summary(
+            &summary,
+            &report.run_id,
+            report.batches_computed,
+            report.batches_skipped,
+            &a.out,
+        );
+    }
+    Ok(())
+}
+
+fn print_summary(
+    s: &gearwear::ensemble::output::Summary,
+    id: &str,
+    computed: u64,
+    skipped: u64,
+    out: &std::path::Path,
+) {
+    println!(
+        "run {id}{}: {} trajectories ({} batches computed, {} already done)",
+        s.shard.map(|sh| format!(" shard {sh}")).unwrap_or_default(),
+        s.trajectories,
+        computed,
+        skipped
+    );
+    for (c, n) in &s.overall.counts_by_class {
+        println!("  {:<15} {n}", c.name());
+    }
+    if !s.overall.counts_by_period.is_empty() {
+        let p: Vec<String> = s
+            .overall
+            .counts_by_period
+            .iter()
+            .map(|(k, v)| format!("{k}: {v}"))
+            .collect();
+        println!("  periods         {}", p.join(", "));
+    }
+    println!(
+        "  {:.3e} trajectory-steps/s end to end on {} ({:.2} s compute)",
+        s.timing.trajectory_steps_per_s,
+        s.timing.backends.join(", "),
+        s.timing.compute_time_s
+    );
+    println!("  files in {}: {}", out.display(), s.files.join(", "));
 }

@@ -42,7 +42,7 @@ pub enum Command {
     /// Reproduce the study end to end: tables, the eight dynamic cases, bifurcation diagrams.
     Reproduce(reproduce::Args),
     /// Integrate an ensemble (sweeps or Monte Carlo) on the CPU or the GPU.
-    Ensemble(ensemble::Args),
+    Ensemble(Box<ensemble::Args>),
     /// Merge the outputs of ensemble shards into one result.
     Merge(merge::Args),
     /// Convert physical gear-pair data (speed, torque, backlash, damping) to the model's
@@ -69,7 +69,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Wear(a) => wear::run(a, &g),
         Command::Simulate(a) => simulate::run(a, &g),
         Command::Reproduce(a) => reproduce::run(a, &g),
-        Command::Ensemble(a) => ensemble::run(a, &g),
+        Command::Ensemble(a) => ensemble::run(*a, &g),
         Command::Merge(a) => merge::run(a, &g),
         Command::Nondim(a) => nondim::run(a, &g),
         Command::Devices(a) => devices::run(a, &g),

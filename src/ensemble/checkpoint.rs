@@ -70,12 +70,15 @@ pub struct Manifest {
     pub backends: Vec<String>,
     /// The ensemble.
     pub spec: EnsembleSpec,
-    /// The configuration (as resolved, for the run id and for reading later).
-    pub config: serde_json::Value,
+    /// The configuration as resolved, canonical JSON text (hashed into the run id).
+    pub config: String,
     /// Precision-independent description of the backend family (`cpu`, `gpu`).
     pub backend_family: String,
     /// Wear states of the run.
     pub wear_states: WearStatesInfo,
+    /// For a directory written by `gearwear merge`: the shard directories merged into it.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub merged_from: Vec<String>,
 }
 
 impl Manifest {
@@ -197,6 +200,12 @@ pub fn prepare(dir: &Path, mode: DirMode, fresh: Manifest) -> Result<Manifest> {
         DirMode::Force => remove_owned(dir)?,
         DirMode::Resume if has_manifest => {
             let old = Manifest::load(dir)?;
+            if !old.merged_from.is_empty() {
+                return Err(Error::Inconsistent(format!(
+                    "--resume: {} holds a merged result, not a run to continue",
+                    dir.display()
+                )));
+            }
             if old.run_id != fresh.run_id {
                 return Err(Error::Inconsistent(format!(
                     "--resume: {} holds run {} but these inputs make run {}; \

@@ -7,7 +7,7 @@
 //! shard counts that disagree, a shard given twice, a missing shard, an unfinished shard.
 
 use super::checkpoint::{prepare, DirMode, Manifest};
-use super::output::{finalize, FinalInputs, Summary, Timing, ShardTiming};
+use super::output::{finalize, FinalInputs, ShardTiming, Summary, Timing};
 use super::runner::{batch_files, host_bytes_per_trajectory};
 use super::shard::Shard;
 use crate::error::{Error, Result};
@@ -18,7 +18,11 @@ use std::time::Instant;
 pub fn merge(dirs: &[PathBuf], out: &Path, mode: DirMode) -> Result<Summary> {
     let started = Instant::now();
     if dirs.is_empty() {
-        return Err(Error::invalid("merge DIR...", "(none)", "at least one shard directory"));
+        return Err(Error::invalid(
+            "merge DIR...",
+            "(none)",
+            "at least one shard directory",
+        ));
     }
     let mut shards: Vec<(Manifest, PathBuf)> = Vec::new();
     for d in dirs {
@@ -29,6 +33,12 @@ pub fn merge(dirs: &[PathBuf], out: &Path, mode: DirMode) -> Result<Summary> {
             )),
             e => e,
         })?;
+        if !m.merged_from.is_empty() {
+            return Err(Error::Inconsistent(format!(
+                "{} is itself a merged result; give the shard directories",
+                d.display()
+            )));
+        }
         shards.push((m, d.clone()));
     }
     let (first, first_dir) = (&shards[0].0, &shards[0].1);
@@ -114,7 +124,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, mode: DirMode) -> Result<Summary> {
             ));
         }
     }
-    let order: Vec<&(Manifest, PathBuf)> = by_index.iter().map(|k| &shards[k.unwrap_or(0)]).collect();
+    let order: Vec<&(Manifest, PathBuf)> =
+        by_index.iter().map(|k| &shards[k.unwrap_or(0)]).collect();
     let (mut rows, mut poincare) = (Vec::new(), Vec::new());
     let mut shard_timing = Vec::new();
     let mut backends: Vec<String> = Vec::new();
@@ -154,13 +165,18 @@ pub fn merge(dirs: &[PathBuf], out: &Path, mode: DirMode) -> Result<Summary> {
     merged.completed.clear();
     merged.backends = backends.clone();
     merged.complete = false;
+    merged.merged_from = order.iter().map(|(_, d)| d.display().to_string()).collect();
     let merged = prepare(out, mode, merged)?;
     let steps = merged.total_trajectories * merged.spec.steps_per_trajectory();
     let timing = Timing {
         wall_time_s: wall + started.elapsed().as_secs_f64(),
         compute_time_s: compute,
         trajectory_steps: steps,
-        trajectory_steps_per_s: if compute > 0.0 { steps as f64 / compute } else { 0.0 },
+        trajectory_steps_per_s: if compute > 0.0 {
+            steps as f64 / compute
+        } else {
+            0.0
+        },
         backends,
         batch_size: first.batch_size,
         host_bytes_per_trajectory_in_batch: host_bytes_per_trajectory(&merged.spec.settings),

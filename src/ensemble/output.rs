@@ -115,7 +115,13 @@ pub fn header(spec: &EnsembleSpec) -> String {
     let mut cols = vec!["id".to_string()];
     cols.extend(spec.varied().iter().map(|p| p.column().to_string()));
     cols.extend(
-        ["class", "period", "lyapunov_per_period", "dominant_frequency_ratio"].map(String::from),
+        [
+            "class",
+            "period",
+            "lyapunov_per_period",
+            "dominant_frequency_ratio",
+        ]
+        .map(String::from),
     );
     cols.join(",") + "\n"
 }
@@ -553,7 +559,10 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
     overall.close();
 
     // Pass 2: wear-cycle bins.
-    let binning = match (wear_col, spec.sweeps.iter().find(|s| s.param == Param::WearCycles)) {
+    let binning = match (
+        wear_col,
+        spec.sweeps.iter().find(|s| s.param == Param::WearCycles),
+    ) {
         (None, _) => Binning::Fixed(spec.fixed[Param::WearCycles.index()]),
         (Some(_), Some(s)) if s.n <= MAX_EXACT_WEAR_BINS => {
             Binning::Values((0..s.n).map(|k| s.value(k)).collect())
@@ -645,13 +654,13 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
             for line in lines(path)? {
                 let line = line?;
                 let mut f = line.split(',');
-                let id: u64 = f
-                    .next()
-                    .and_then(|t| t.parse().ok())
-                    .ok_or_else(|| Error::Parse {
-                        path: path.clone(),
-                        message: format!("bad id in `{line}`"),
-                    })?;
+                let id: u64 =
+                    f.next()
+                        .and_then(|t| t.parse().ok())
+                        .ok_or_else(|| Error::Parse {
+                            path: path.clone(),
+                            message: format!("bad id in `{line}`"),
+                        })?;
                 let xval = s.value(spec.grid_coords(id)[0]);
                 let xs = format_num(xval);
                 for (k, t) in f.enumerate() {
@@ -687,7 +696,9 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
             if total == 0 {
                 continue;
             }
-            let best = (0..9).max_by_key(|&k| (c[k], std::cmp::Reverse(k))).unwrap_or(0);
+            let best = (0..9)
+                .max_by_key(|&k| (c[k], std::cmp::Reverse(k)))
+                .unwrap_or(0);
             let (i0, i1) = (i as u64 / n1, i as u64 % n1);
             cells[best].push((s0.value(i0), s1.value(i1)));
         }
@@ -696,14 +707,21 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
         let mut p = Plot::new(
             &format!(
                 "Regime map{}",
-                if spec.replicates > 1 { " (majority of the draws per cell)" } else { "" }
+                if spec.replicates > 1 {
+                    " (majority of the draws per cell)"
+                } else {
+                    ""
+                }
             ),
             s0.param.label(),
             s1.param.label(),
         );
         for (k, pts) in cells.into_iter().enumerate() {
             if !pts.is_empty() {
-                p = p.cells(CATEGORY_NAMES[k], pts, dx, dy, CATEGORY_COLORS[k]);
+                p = p.cells(CATEGORY_NAMES[k], pts, dx, dy);
+                if let Some(last) = p.series.last_mut() {
+                    last.color = CATEGORY_COLORS[k];
+                }
             }
         }
         let (lo0, hi0) = (s0.lo.min(s0.hi) - dx / 2.0, s0.lo.max(s0.hi) + dx / 2.0);

@@ -19,18 +19,14 @@ pub const FORMAT: &str = "gearwear-ensemble/1";
 struct Identity<'a> {
     format: &'a str,
     gearwear_version: &'a str,
-    config: &'a serde_json::Value,
+    config: &'a str,
     spec: &'a EnsembleSpec,
     precision: Precision,
     backend_family: &'a str,
 }
 
 /// The run id: the first 20 hex digits (80 bits) of SHA-256 over the canonical JSON of the inputs.
-pub fn run_id(
-    config: &serde_json::Value,
-    spec: &EnsembleSpec,
-    backend_family: &str,
-) -> Result<String> {
+pub fn run_id(config: &str, spec: &EnsembleSpec, backend_family: &str) -> Result<String> {
     let identity = Identity {
         format: FORMAT,
         gearwear_version: env!("CARGO_PKG_VERSION"),

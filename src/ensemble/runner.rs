@@ -24,7 +24,8 @@ use std::time::Instant;
 
 /// Classifies trajectory `i` of a solved batch (the CLI passes the same classifier `simulate`
 /// uses). Must be callable from several threads.
-pub type Classifier<'a> = &'a (dyn Fn(&EnsembleSolution, usize, &EnsembleProblem) -> Outcome + Sync);
+pub type Classifier<'a> =
+    &'a (dyn Fn(&EnsembleSolution, usize, &EnsembleProblem) -> Outcome + Sync);
 
 /// Host memory budget for one batch in flight when `--batch-size` is not given.
 pub const BATCH_MEMORY_BUDGET_BYTES: u64 = 512 << 20;
@@ -67,8 +68,8 @@ pub fn default_batch_size(s: &IntegrationSettings, backend_family: &str) -> u64 
 pub struct Runner<'a> {
     /// The ensemble.
     pub spec: &'a EnsembleSpec,
-    /// The resolved configuration (hashed into the run id).
-    pub config: serde_json::Value,
+    /// The resolved configuration as canonical JSON text (hashed into the run id).
+    pub config: String,
     /// Where batches are integrated.
     pub backend: &'a dyn Backend,
     /// `cpu` or `gpu` (hashed into the run id: results of the two differ in the last digits).
@@ -203,6 +204,7 @@ fn fresh_manifest(
         config: r.config.clone(),
         backend_family: r.backend_family.clone(),
         wear_states: wear.info.clone(),
+        merged_from: vec![],
     }
 }
 
@@ -219,7 +221,11 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
         Some(b) => b,
         None => default_batch_size(&spec.settings, &r.backend_family),
     };
-    let mut m = prepare(&o.out, o.mode, fresh_manifest(r, &id, o.shard, requested, &wear))?;
+    let mut m = prepare(
+        &o.out,
+        o.mode,
+        fresh_manifest(r, &id, o.shard, requested, &wear),
+    )?;
     if m.batch_size != requested && o.batch_size.is_some() {
         notes.push(format!(
             "--resume: keeping the run's batch size {} (asked for {requested})",
@@ -232,10 +238,15 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
         m.save(&o.out)?;
     }
 
-    let todo: Vec<u64> = (0..m.batches).filter(|b| !m.completed.contains_key(b)).collect();
+    let todo: Vec<u64> = (0..m.batches)
+        .filter(|b| !m.completed.contains_key(b))
+        .collect();
     let skipped = m.batches - todo.len() as u64;
     let periods = spec.settings.periods as u64;
-    let todo_traj: u64 = todo.iter().map(|&b| m.batch_range(b).end - m.batch_range(b).start).sum();
+    let todo_traj: u64 = todo
+        .iter()
+        .map(|&b| m.batch_range(b).end - m.batch_range(b).start)
+        .sum();
     let bar = if o.progress && !todo.is_empty() {
         let b = indicatif::ProgressBar::with_draw_target(
             Some(todo_traj * periods),
@@ -334,7 +345,11 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
         wall_time_s: started.elapsed().as_secs_f64(),
         compute_time_s: compute,
         trajectory_steps: steps,
-        trajectory_steps_per_s: if compute > 0.0 { steps as f64 / compute } else { 0.0 },
+        trajectory_steps_per_s: if compute > 0.0 {
+            steps as f64 / compute
+        } else {
+            0.0
+        },
         backends: m.backends.clone(),
         batch_size: m.batch_size,
         host_bytes_per_trajectory_in_batch: host_bytes_per_trajectory(&spec.settings),
@@ -355,9 +370,13 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
 
 /// The batch files of a finished shard directory, in id order.
 pub fn batch_files(m: &Manifest, dir: &Path) -> (Vec<PathBuf>, Vec<PathBuf>) {
-    let rows = (0..m.batches).map(|b| Manifest::batch_rows_path(dir, b)).collect();
+    let rows = (0..m.batches)
+        .map(|b| Manifest::batch_rows_path(dir, b))
+        .collect();
     let poincare = if m.spec.sweeps.len() == 1 {
-        (0..m.batches).map(|b| Manifest::batch_poincare_path(dir, b)).collect()
+        (0..m.batches)
+            .map(|b| Manifest::batch_poincare_path(dir, b))
+            .collect()
     } else {
         vec![]
     };
@@ -376,4 +395,32 @@ fn final_inputs<'a>(m: &'a Manifest, dir: &Path, timing: Timing) -> FinalInputs<
         poincare,
         timing,
     }
+}
+
+/// The ensemble's view of the analysis classifier's verdict.
+pub fn outcome_of(c: &crate::analysis::Classification) -> Outcome {
+    use super::output::Class;
+    use crate::analysis::Regime;
+    let class = match c.regime {
+        Regime::Periodic => Class::Periodic,
+        Regime::QuasiPeriodic => Class::QuasiPeriodic,
+        Regime::Chaotic => Class::Chaotic,
+        Regime::Unresolved => Class::Unresolved,
+        Regime::Diverged => Class::Diverged,
+    };
+    Outcome {
+        class,
+        period: if class == Class::Periodic {
+            c.period
+        } else {
+            None
+        },
+        lyapunov_per_period: c.lyapunov_per_period,
+        dominant_frequency_ratio: c.dominant_frequency_ratio,
+    }
+}
+
+/// The classifier `simulate` uses ([`crate::analysis::classify`]), as an ensemble classifier.
+pub fn analysis_classifier(sol: &EnsembleSolution, i: usize, problem: &EnsembleProblem) -> Outcome {
+    outcome_of(&crate::analysis::classify(sol, i, problem))
 }

@@ -193,13 +193,14 @@ impl WearStates {
     pub fn index_of(&self, model: &dyn WearModel, kw: f64, cycles: f64, id: u64) -> Result<u32> {
         let sev = check_severity(model.severity(kw, cycles), id)?;
         let i = match &self.map {
-            StateMap::Exact(v) => v
-                .binary_search_by(|probe| probe.total_cmp(&sev))
-                .map_err(|_| {
-                    Error::Inconsistent(format!(
-                        "severity {sev} of trajectory {id} was not seen by the wear-state scan"
-                    ))
-                })?,
+            StateMap::Exact(v) => {
+                v.binary_search_by(|probe| probe.total_cmp(&sev))
+                    .map_err(|_| {
+                        Error::Inconsistent(format!(
+                            "severity {sev} of trajectory {id} was not seen by the wear-state scan"
+                        ))
+                    })?
+            }
             StateMap::Uniform { max, levels } => {
                 if *max > 0.0 {
                     ((sev / max * (*levels - 1) as f64).round() as usize).min(levels - 1)
@@ -270,7 +271,9 @@ mod tests {
     fn spec() -> EnsembleSpec {
         let p = TrajectoryParams::study_light_load();
         EnsembleSpec {
-            fixed: [p.load, 0.0, 1e-9, p.omega, p.damping, p.backlash, p.fh, 0.0, 0.0],
+            fixed: [
+                p.load, 0.0, 1e-9, p.omega, p.damping, p.backlash, p.fh, 0.0, 0.0,
+            ],
             psi_rad: 0.0,
             sweeps: vec![Sweep::parse("wear_cycles=0:1e7:11").unwrap()],
             samples: vec![],
@@ -311,7 +314,10 @@ mod tests {
         assert!(!w.info.exact);
         // Neighbouring states differ by max_sev/(L-1) * 1.1 at the node where cos = 1.
         let expected = w.info.max_severity / (MAX_STATES - 1) as f64 * 1.1 / 2.0;
-        assert!((w.info.quantisation_error_kbar - expected).abs() < 1e-12 * expected.max(1e-300) + 1e-15);
+        assert!(
+            (w.info.quantisation_error_kbar - expected).abs()
+                < 1e-12 * expected.max(1e-300) + 1e-15
+        );
         // Every trajectory's state is within the stated error of its exact stiffness.
         for id in 0..200 {
             let n = s.values(id).unwrap()[Param::WearCycles.index()];
@@ -323,7 +329,10 @@ mod tests {
                 .zip(&w.nodes[i].kbar)
                 .map(|(a, b)| (a - b).abs())
                 .fold(0.0, f64::max);
-            assert!(err <= w.info.quantisation_error_kbar * (1.0 + 1e-9), "{err}");
+            assert!(
+                err <= w.info.quantisation_error_kbar * (1.0 + 1e-9),
+                "{err}"
+            );
         }
     }
 
