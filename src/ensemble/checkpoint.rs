@@ -233,6 +233,28 @@ pub fn prepare(dir: &Path, mode: DirMode, fresh: Manifest) -> Result<Manifest> {
             return Ok(m);
         }
         DirMode::Resume | DirMode::Fresh => {
+            if has_manifest {
+                // Fresh mode (Resume with a manifest returned above).
+                let what = match Manifest::load(dir) {
+                    Ok(m) => format!(
+                        "run {} shard {} ({} of {} batches finished{})",
+                        m.run_id,
+                        m.shard,
+                        m.completed.len(),
+                        m.batches,
+                        if m.complete { ", complete" } else { "" }
+                    ),
+                    Err(e) => format!("an unreadable manifest ({e})"),
+                };
+                return Err(Error::invalid(
+                    "--out",
+                    dir.display(),
+                    format!(
+                        "a new or empty directory; it holds {what}: pass --resume to continue \
+                         it or --force to replace it"
+                    ),
+                ));
+            }
             if !foreign.is_empty() {
                 let shown: Vec<&str> = foreign.iter().take(5).map(|s| s.as_str()).collect();
                 return Err(Error::invalid(
@@ -243,28 +265,6 @@ pub fn prepare(dir: &Path, mode: DirMode, fresh: Manifest) -> Result<Manifest> {
                          other files ({}{}); pass --force to write gearwear's files beside them",
                         shown.join(", "),
                         if foreign.len() > 5 { ", ..." } else { "" }
-                    ),
-                ));
-            }
-            if has_manifest && mode == DirMode::Fresh {
-                let old = Manifest::load(dir).ok();
-                let what = match old {
-                    Some(m) => format!(
-                        "run {} shard {} ({} of {} batches finished{})",
-                        m.run_id,
-                        m.shard,
-                        m.completed.len(),
-                        m.batches,
-                        if m.complete { ", complete" } else { "" }
-                    ),
-                    None => "an unreadable manifest".into(),
-                };
-                return Err(Error::invalid(
-                    "--out",
-                    dir.display(),
-                    format!(
-                        "a new or empty directory; it holds {what}: pass --resume to continue \
-                         it or --force to replace it"
                     ),
                 ));
             }
