@@ -46,34 +46,34 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
     /// Mean load F_m (fixed for every trajectory).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub load: Option<f64>,
     /// Damping ratio xi.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub damping: Option<f64>,
     /// Excitation amplitude factor f_h.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fh: Option<f64>,
     /// Mesh frequency ratio w_h.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub omega: Option<f64>,
     /// Half backlash b.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub backlash: Option<f64>,
     /// Initial displacement x(0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub x0: Option<f64>,
     /// Initial velocity x'(0).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub v0: Option<f64>,
     /// Excitation phase psi, rad.
-    #[arg(long, value_name = "RAD")]
+    #[arg(long, value_name = "RAD", allow_negative_numbers = true)]
     pub psi: Option<f64>,
     /// Wear cycles N.
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub wear_cycles: Option<f64>,
     /// Archard wear coefficient k_w, m^2/N (default: the configured, calibrated one).
-    #[arg(long, value_name = "M2_PER_N")]
+    #[arg(long, value_name = "M2_PER_N", allow_negative_numbers = true)]
     pub wear_coefficient: Option<f64>,
     /// Mesh periods integrated, transient included.
     #[arg(long)]

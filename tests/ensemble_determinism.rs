@@ -1,0 +1,142 @@
+//! Determinism on the CPU path: the same inputs and seed give byte-identical results across
+//! reruns, batch sizes and shard counts (merged), in f64 and f32; Monte Carlo draws depend on
+//! (seed, id) only.
+
+mod ensemble_common;
+use ensemble_common::*;
+use gearwear::backend::cpu::CpuBackend;
+use gearwear::dynamics::{DynamicsConfig, Precision};
+use gearwear::ensemble::checkpoint::DirMode;
+use gearwear::ensemble::merge::merge;
+use gearwear::ensemble::param::Param;
+use gearwear::ensemble::runner::{analysis_classifier, run, RunOptions, Runner};
+use gearwear::ensemble::sample::Sample;
+use gearwear::ensemble::shard::Shard;
+use gearwear::ensemble::spec::{EnsembleSpec, StiffnessSource};
+use gearwear::ensemble::sweep::Sweep;
+use gearwear::ensemble::wear_states::FixedStiffness;
+use gearwear::fourier::FourierSeries;
+use std::path::Path;
+
+fn series() -> FourierSeries {
+    FourierSeries {
+        harmonics: 2,
+        a0: 1.0,
+        cos: vec![0.1, 0.02],
+        sin: vec![0.05, 0.0],
+        rms_error: 0.0,
+        max_error: 0.0,
+        mean_n_per_m: None,
+    }
+}
+
+fn spec(precision: Precision, seed: u64) -> EnsembleSpec {
+    let mut d = DynamicsConfig::default();
+    d.periods = 60;
+    d.transient = 30;
+    d.steps_per_period = 32;
+    let p = d.params();
+    EnsembleSpec {
+        fixed: [
+            p.load, 0.0, 0.0, p.omega, p.damping, p.backlash, p.fh, p.x0, p.v0,
+        ],
+        psi_rad: 0.0,
+        sweeps: vec![
+            Sweep::parse("load=0.02:0.1:6").unwrap(),
+            Sweep::parse("omega=0.8:1.2:4").unwrap(),
+        ],
+        samples: vec![
+            Sample::parse("backlash=uniform:0.3:0.6").unwrap(),
+            Sample::parse("x0=normal:0:0.2").unwrap(),
+        ],
+        replicates: 3,
+        seed,
+        settings: d.settings(precision),
+        stiffness: StiffnessSource::File { series: series() },
+    }
+}
+
+fn run_into(spec: &EnsembleSpec, out: &Path, batch: u64, shard: Shard) {
+    let backend = CpuBackend::new();
+    let model = FixedStiffness { series: series() };
+    let r = Runner {
+        spec,
+        config: "{}".into(),
+        backend: &backend,
+        backend_family: "cpu".into(),
+        model: &model,
+        classify: &analysis_classifier,
+    };
+    let o = RunOptions {
+        out: out.to_path_buf(),
+        mode: DirMode::Fresh,
+        batch_size: Some(batch),
+        shard,
+        progress: false,
+        max_batches: None,
+    };
+    let rep = run(&r, &o).unwrap();
+    assert!(rep.summary.is_some());
+}
+
+fn check(precision: Precision) {
+    let t = tmp();
+    let s = spec(precision, 11);
+    assert_eq!(s.total(), 72);
+    let d = |n: &str| t.path().join(n);
+    run_into(&s, &d("a"), 72, Shard::WHOLE);
+    run_into(&s, &d("rerun"), 72, Shard::WHOLE);
+    run_into(&s, &d("b1"), 1, Shard::WHOLE);
+    run_into(&s, &d("b5"), 5, Shard::WHOLE);
+    assert_same_result(&d("a"), &d("rerun"));
+    assert_same_result(&d("a"), &d("b1"));
+    assert_same_result(&d("a"), &d("b5"));
+    for n in [2u64, 5, 72] {
+        let dirs: Vec<_> = (0..n)
+            .map(|i| {
+                let p = d(&format!("n{n}_s{i}"));
+                run_into(&s, &p, 3 + i % 4, Shard { index: i, count: n });
+                p
+            })
+            .collect();
+        let m = d(&format!("merged{n}"));
+        merge(&dirs, &m, DirMode::Fresh).unwrap();
+        assert_same_result(&d("a"), &m);
+    }
+    assert_no_non_finite(&d("a"));
+    // The varied values in the file are exactly the spec's values of each id.
+    let csv = std::fs::read_to_string(d("a").join("trajectories.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "id,load,omega,backlash,x0,class,period,lyapunov_per_period,dominant_frequency_ratio"
+    );
+    for (k, line) in lines.enumerate() {
+        let f: Vec<&str> = line.split(',').collect();
+        assert_eq!(f[0].parse::<u64>().unwrap(), k as u64);
+        let v = s.values(k as u64).unwrap();
+        assert_eq!(f[3].parse::<f64>().unwrap(), v[Param::Backlash.index()]);
+        assert_eq!(f[4].parse::<f64>().unwrap(), v[Param::X0.index()]);
+    }
+}
+
+#[test]
+fn f64_reruns_batch_sizes_and_shard_counts_agree() {
+    check(Precision::F64);
+}
+
+#[test]
+fn f32_reruns_batch_sizes_and_shard_counts_agree() {
+    check(Precision::F32);
+}
+
+#[test]
+fn seed_changes_the_draws_and_nothing_else() {
+    let (a, b) = (spec(Precision::F64, 1), spec(Precision::F64, 2));
+    for id in 0..72 {
+        let (va, vb) = (a.values(id).unwrap(), b.values(id).unwrap());
+        assert_ne!(va[Param::Backlash.index()], vb[Param::Backlash.index()]);
+        assert_eq!(va[Param::Load.index()], vb[Param::Load.index()]);
+        assert_eq!(va[Param::Omega.index()], vb[Param::Omega.index()]);
+    }
+}
