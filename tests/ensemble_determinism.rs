@@ -31,10 +31,12 @@ fn series() -> FourierSeries {
 }
 
 fn spec(precision: Precision, seed: u64) -> EnsembleSpec {
-    let mut d = DynamicsConfig::default();
-    d.periods = 60;
-    d.transient = 30;
-    d.steps_per_period = 32;
+    let d = DynamicsConfig {
+        periods: 60,
+        transient: 30,
+        steps_per_period: 32,
+        ..DynamicsConfig::default()
+    };
     let p = d.params();
     EnsembleSpec {
         fixed: [

@@ -51,10 +51,35 @@ pub fn resolve(path: Option<&Path>, need_gear: bool) -> Result<ResolvedConfig> {
 /// Read a Fourier stiffness file (JSON: the `fourier` object of `gearwear stiffness --json`).
 pub fn read_stiffness_file(path: &Path) -> Result<FourierSeries> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    serde_json::from_str(&text).map_err(|e| Error::Parse {
+    let s: FourierSeries = serde_json::from_str(&text).map_err(|e| Error::Parse {
         path: path.to_path_buf(),
         message: e.to_string(),
-    })
+    })?;
+    let bad = |m: String| Error::Parse {
+        path: path.to_path_buf(),
+        message: m,
+    };
+    if s.harmonics > 4096 {
+        return Err(bad(format!(
+            "harmonics = {} (allowed: <= 4096)",
+            s.harmonics
+        )));
+    }
+    if s.cos.len() != s.harmonics || s.sin.len() != s.harmonics {
+        return Err(bad(format!(
+            "harmonics = {} but cos has {} and sin has {} coefficients",
+            s.harmonics,
+            s.cos.len(),
+            s.sin.len()
+        )));
+    }
+    if !(s.a0.is_finite() && s.a0 > 0.0) {
+        return Err(bad(format!("a0 = {} (allowed: finite and > 0)", s.a0)));
+    }
+    if let Some(v) = s.cos.iter().chain(&s.sin).find(|v| !v.is_finite()) {
+        return Err(bad(format!("coefficient {v} is not finite")));
+    }
+    Ok(s)
 }
 
 /// The backend `kind` (`cpu`, `gpu`, `auto`) names, its family for the run id, and a warning
