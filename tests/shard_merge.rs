@@ -156,3 +156,81 @@ fn three_shards_as_processes_merge_to_the_single_run() {
     let e = err(&["merge", &d("s0"), &d("s1"), &d("s2"), "--out", &d("merged")]);
     assert!(e.contains("--force"), "{e}");
 }
+
+/// Monte Carlo over wear with the gear physics (a coarse, fast stiffness config): four shards
+/// merged equal the single run, wear-cycle bins and the non-periodic probability plot included.
+#[test]
+fn monte_carlo_wear_shards_merge_to_the_single_run() {
+    let t = tmp();
+    let cfg = t.path().join("fast.toml");
+    std::fs::write(
+        &cfg,
+        "[wear]\nsteps = 8\n[stiffness]\nsamples_per_period = 64\n",
+    )
+    .unwrap();
+    let d = |n: &str| t.path().join(n).to_str().unwrap().to_string();
+    let base: Vec<String> = [
+        "--config",
+        cfg.to_str().unwrap(),
+        "ensemble",
+        "--backend",
+        "cpu",
+        "--sample",
+        "wear_cycles=uniform:0:1e7",
+        "--sample",
+        "load=normal:0.06:0.015",
+        "--trajectories",
+        "160",
+        "--seed",
+        "2026",
+        "--periods",
+        "60",
+        "--steps-per-period",
+        "32",
+        "--quiet",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect();
+    run_ok(&strs(&with(&base, &["--out", &d("whole")])), &[]);
+    let mut dirs = Vec::new();
+    for i in 0..4 {
+        let shard = format!("{i}/4");
+        run_ok(
+            &strs(&with(
+                &base,
+                &[
+                    "--out",
+                    &d(&format!("s{i}")),
+                    "--shard",
+                    &shard,
+                    "--batch-size",
+                    "9",
+                ],
+            )),
+            &[],
+        );
+        dirs.push(d(&format!("s{i}")));
+    }
+    let mut m = vec!["merge".to_string()];
+    m.extend(dirs.iter().rev().cloned());
+    m.extend(["--out".to_string(), d("merged")]);
+    run_ok(&strs(&m), &[]);
+    assert_same_result(&t.path().join("whole"), &t.path().join("merged"));
+    for f in ["wear_bins.csv", "non_periodic_vs_wear.svg"] {
+        assert!(t.path().join("merged").join(f).is_file(), "{f}");
+    }
+    let s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(t.path().join("merged/summary.json")).unwrap(),
+    )
+    .unwrap();
+    let bins = s["wear_cycle_bins"].as_array().unwrap();
+    assert_eq!(bins.len(), 20);
+    let total: u64 = bins
+        .iter()
+        .map(|b| b["trajectories"].as_u64().unwrap())
+        .sum();
+    assert_eq!(total, 160);
+    assert!(s["wear_states"]["table_error_kbar"].as_f64().unwrap() < 1e-4);
+    assert_no_non_finite(&t.path().join("merged"));
+}

@@ -4,13 +4,18 @@
 use super::wear_states::WearModel;
 use crate::backend::cpu::CpuBackend;
 use crate::backend::Backend;
-use crate::dynamics::{DynamicsConfig, Precision};
+use crate::config::Config;
+use crate::dynamics::{DynamicsConfig, Precision, StiffnessNodes, StiffnessRepresentation};
 use crate::error::{Error, Result};
 use crate::fourier::FourierSeries;
+use crate::stiffness::NormalisedStiffness;
+use crate::wear::WearStiffnessTable;
 use std::path::Path;
 
 /// The resolved configuration.
 pub struct ResolvedConfig {
+    /// The whole configuration.
+    pub config: Config,
     /// `[dynamics]`.
     pub dynamics: DynamicsConfig,
     /// `[wear] wear_coefficient_m2_per_n`.
@@ -21,65 +26,102 @@ pub struct ResolvedConfig {
     pub model: Option<Box<dyn WearModel>>,
 }
 
-/// Load the configuration (`--config`, or the built-in defaults).
+/// Load the configuration (`--config`, or the built-in defaults); with `need_gear`, also the
+/// wear model of its gear pair (the geometry's design checks run here).
 pub fn resolve(path: Option<&Path>, need_gear: bool) -> Result<ResolvedConfig> {
-    if let Some(p) = path {
-        return Err(Error::invalid(
-            "--config",
-            p.display(),
-            "no file yet: this build has no gear configuration (physics core not merged)",
-        ));
-    }
-    if need_gear {
-        return Err(Error::invalid(
-            "--stiffness",
-            "(missing)",
-            "a Fourier file: this build has no gear wear model (physics core not merged)",
-        ));
-    }
-    let dynamics = DynamicsConfig::default();
-    let canonical =
-        serde_json::to_string(&dynamics).map_err(|e| Error::Numerical(format!("config: {e}")))?;
+    let config = Config::load(path)?;
+    let canonical = serde_json::to_string(&config)
+        .map_err(|e| Error::Numerical(format!("config: cannot serialise: {e}")))?;
+    let model: Option<Box<dyn WearModel>> = if need_gear {
+        Some(Box::new(GearWear {
+            config: config.clone(),
+            representation: config.dynamics.stiffness,
+            harmonics: config.dynamics.harmonics,
+        }))
+    } else {
+        None
+    };
     Ok(ResolvedConfig {
-        dynamics,
-        wear_coefficient_m2_per_n: 0.0,
+        dynamics: config.dynamics.clone(),
+        wear_coefficient_m2_per_n: config.wear.wear_coefficient_m2_per_n,
         canonical,
-        model: None,
+        model,
+        config,
     })
 }
 
-/// Read a Fourier stiffness file (JSON: the `fourier` object of `gearwear stiffness --json`).
+/// Levels of the physics fast-path table ([`WearStiffnessTable`]) built for a run: its own
+/// interpolation error, measured at build time, is stated in `summary.json`.
+pub const TABLE_LEVELS: usize = 33;
+
+/// The configured gear pair worn by Archard's law, through the physics fast path: one
+/// [`WearStiffnessTable`] over `[0, max severity]` per run, then each wear state read off it.
+#[derive(Debug, Clone)]
+pub struct GearWear {
+    /// The configuration (gear pair, material, load, wear settings).
+    pub config: Config,
+    /// Fourier series or the exact curve at the RK4 nodes.
+    pub representation: StiffnessRepresentation,
+    /// Harmonics of the series.
+    pub harmonics: usize,
+}
+
+impl GearWear {
+    fn nodes(&self, ns: &NormalisedStiffness, steps: u32) -> Result<StiffnessNodes> {
+        match self.representation {
+            StiffnessRepresentation::Fourier => {
+                let f = ns.fourier(self.harmonics);
+                StiffnessNodes::from_fn(steps, |y| f.eval(y))
+            }
+            StiffnessRepresentation::Exact => StiffnessNodes::from_fn(steps, |y| ns.eval_exact(y)),
+        }
+    }
+}
+
+impl WearModel for GearWear {
+    fn severity(&self, wear_coefficient_m2_per_n: f64, cycles: f64) -> f64 {
+        crate::wear::severity(wear_coefficient_m2_per_n, cycles)
+    }
+
+    fn tabulate(&self, severities: &[f64], steps: u32) -> Result<(Vec<StiffnessNodes>, f64)> {
+        let max = severities.iter().copied().fold(0.0, f64::max);
+        if max <= 0.0 {
+            // Unworn: the exact curve, no table needed.
+            let ns = crate::wear::worn_at_severity(&self.config, 0.0)?;
+            let n = self.nodes(&ns, steps)?;
+            return Ok((vec![n; severities.len()], 0.0));
+        }
+        let table = WearStiffnessTable::build(&self.config, max, TABLE_LEVELS)?;
+        let nodes = severities
+            .iter()
+            .map(|&s| self.nodes(&table.at(s)?, steps))
+            .collect::<Result<Vec<_>>>()?;
+        Ok((nodes, table.max_error()))
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "configured gear pair, Archard wear via the severity table ({TABLE_LEVELS} levels), \
+             {}",
+            match self.representation {
+                StiffnessRepresentation::Fourier =>
+                    format!("{}-harmonic Fourier series", self.harmonics),
+                StiffnessRepresentation::Exact => "exact curve".to_string(),
+            }
+        )
+    }
+}
+
+/// Read a Fourier stiffness file (JSON: the `fourier` object of `gearwear stiffness --json`);
+/// every error names the file.
 pub fn read_stiffness_file(path: &Path) -> Result<FourierSeries> {
-    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-    let s: FourierSeries = serde_json::from_str(&text).map_err(|e| Error::Parse {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    })?;
-    let bad = |m: String| Error::Parse {
-        path: path.to_path_buf(),
-        message: m,
-    };
-    if s.harmonics > 4096 {
-        return Err(bad(format!(
-            "harmonics = {} (allowed: <= 4096)",
-            s.harmonics
-        )));
-    }
-    if s.cos.len() != s.harmonics || s.sin.len() != s.harmonics {
-        return Err(bad(format!(
-            "harmonics = {} but cos has {} and sin has {} coefficients",
-            s.harmonics,
-            s.cos.len(),
-            s.sin.len()
-        )));
-    }
-    if !(s.a0.is_finite() && s.a0 > 0.0) {
-        return Err(bad(format!("a0 = {} (allowed: finite and > 0)", s.a0)));
-    }
-    if let Some(v) = s.cos.iter().chain(&s.sin).find(|v| !v.is_finite()) {
-        return Err(bad(format!("coefficient {v} is not finite")));
-    }
-    Ok(s)
+    FourierSeries::read(path).map_err(|e| match e {
+        e @ (Error::Parse { .. } | Error::Io { .. }) => e,
+        other => Error::Parse {
+            path: path.to_path_buf(),
+            message: other.to_string(),
+        },
+    })
 }
 
 /// The backend `kind` (`cpu`, `gpu`, `auto`) names, its family for the run id, and a warning
