@@ -1,0 +1,151 @@
+//! Resolving a run's inputs: the configuration (and its canonical text for the run id), the
+//! wear model of the configured gear pair, a user's stiffness file, and the backend.
+
+use super::wear_states::WearModel;
+use crate::backend::cpu::CpuBackend;
+use crate::backend::Backend;
+use crate::config::Config;
+use crate::dynamics::{DynamicsConfig, Precision, StiffnessNodes, StiffnessRepresentation};
+use crate::error::{Error, Result};
+use crate::fourier::FourierSeries;
+use crate::stiffness::NormalisedStiffness;
+use crate::wear::WearStiffnessTable;
+use std::path::Path;
+
+/// The resolved configuration.
+pub struct ResolvedConfig {
+    /// The whole configuration.
+    pub config: Config,
+    /// `[dynamics]`.
+    pub dynamics: DynamicsConfig,
+    /// `[wear] wear_coefficient_m2_per_n`.
+    pub wear_coefficient_m2_per_n: f64,
+    /// Canonical JSON of the whole configuration (hashed into the run id).
+    pub canonical: String,
+    /// Wear model of the configured gear pair (when asked for).
+    pub model: Option<Box<dyn WearModel>>,
+}
+
+/// Load the configuration (`--config`, or the built-in defaults); with `need_gear`, also the
+/// wear model of its gear pair (the geometry's design checks run here).
+pub fn resolve(path: Option<&Path>, need_gear: bool) -> Result<ResolvedConfig> {
+    let config = Config::load(path)?;
+    let canonical = serde_json::to_string(&config)
+        .map_err(|e| Error::Numerical(format!("config: cannot serialise: {e}")))?;
+    let model: Option<Box<dyn WearModel>> = if need_gear {
+        Some(Box::new(GearWear {
+            config: config.clone(),
+            representation: config.dynamics.stiffness,
+            harmonics: config.dynamics.harmonics,
+        }))
+    } else {
+        None
+    };
+    Ok(ResolvedConfig {
+        dynamics: config.dynamics.clone(),
+        wear_coefficient_m2_per_n: config.wear.wear_coefficient_m2_per_n,
+        canonical,
+        model,
+        config,
+    })
+}
+
+/// Levels of the physics fast-path table ([`WearStiffnessTable`]) built for a run: its own
+/// interpolation error, measured at build time, is stated in `summary.json`.
+pub const TABLE_LEVELS: usize = 33;
+
+/// The configured gear pair worn by Archard's law, through the physics fast path: one
+/// [`WearStiffnessTable`] over `[0, max severity]` per run, then each wear state read off it.
+#[derive(Debug, Clone)]
+pub struct GearWear {
+    /// The configuration (gear pair, material, load, wear settings).
+    pub config: Config,
+    /// Fourier series or the exact curve at the RK4 nodes.
+    pub representation: StiffnessRepresentation,
+    /// Harmonics of the series.
+    pub harmonics: usize,
+}
+
+impl GearWear {
+    fn nodes(&self, ns: &NormalisedStiffness, steps: u32) -> Result<StiffnessNodes> {
+        match self.representation {
+            StiffnessRepresentation::Fourier => {
+                let f = ns.fourier(self.harmonics);
+                StiffnessNodes::from_fn(steps, |y| f.eval(y))
+            }
+            StiffnessRepresentation::Exact => StiffnessNodes::from_fn(steps, |y| ns.eval_exact(y)),
+        }
+    }
+}
+
+impl WearModel for GearWear {
+    fn severity(&self, wear_coefficient_m2_per_n: f64, cycles: f64) -> f64 {
+        crate::wear::severity(wear_coefficient_m2_per_n, cycles)
+    }
+
+    fn tabulate(&self, severities: &[f64], steps: u32) -> Result<(Vec<StiffnessNodes>, f64)> {
+        let max = severities.iter().copied().fold(0.0, f64::max);
+        if max <= 0.0 {
+            // Unworn: the exact curve, no table needed.
+            let ns = crate::wear::worn_at_severity(&self.config, 0.0)?;
+            let n = self.nodes(&ns, steps)?;
+            return Ok((vec![n; severities.len()], 0.0));
+        }
+        let table = WearStiffnessTable::build(&self.config, max, TABLE_LEVELS)?;
+        let nodes = severities
+            .iter()
+            .map(|&s| self.nodes(&table.at(s)?, steps))
+            .collect::<Result<Vec<_>>>()?;
+        Ok((nodes, table.max_error()))
+    }
+
+    fn describe(&self) -> String {
+        format!(
+            "configured gear pair, Archard wear via the severity table ({TABLE_LEVELS} levels), \
+             {}",
+            match self.representation {
+                StiffnessRepresentation::Fourier =>
+                    format!("{}-harmonic Fourier series", self.harmonics),
+                StiffnessRepresentation::Exact => "exact curve".to_string(),
+            }
+        )
+    }
+}
+
+/// Read a Fourier stiffness file (JSON: the `fourier` object of `gearwear stiffness --json`);
+/// every error names the file.
+pub fn read_stiffness_file(path: &Path) -> Result<FourierSeries> {
+    FourierSeries::read(path).map_err(|e| match e {
+        e @ (Error::Parse { .. } | Error::Io { .. }) => e,
+        other => Error::Parse {
+            path: path.to_path_buf(),
+            message: other.to_string(),
+        },
+    })
+}
+
+/// The backend `kind` (`cpu`, `gpu`, `auto`) names, its family for the run id, and a warning
+/// when `auto` fell back to the CPU.
+#[allow(clippy::type_complexity)]
+pub fn select(
+    kind: &str,
+    adapter: Option<&str>,
+    _precision: Precision,
+) -> Result<(Box<dyn Backend + Send + Sync>, String, Option<String>)> {
+    match kind {
+        "cpu" => Ok((Box::new(CpuBackend::new()), "cpu".into(), None)),
+        "auto" => Ok((
+            Box::new(CpuBackend::new()),
+            "cpu".into(),
+            Some(format!(
+                "no GPU backend in this build{}; running on the CPU",
+                adapter
+                    .map(|a| format!(" (adapter `{a}` ignored)"))
+                    .unwrap_or_default()
+            )),
+        )),
+        other => Err(Error::Gpu(format!(
+            "--backend {other}: no GPU backend in this build; use --backend cpu"
+        ))),
+    }
+}
