@@ -1,13 +1,367 @@
-//! `gearwear stiffness` (being written).
+//! `gearwear stiffness`: the mesh stiffness over one mesh period (potential-energy method),
+//! optionally worn, with its Fourier fit; CSV and SVG plots with `--out DIR`.
+
+use super::Global;
+use gearwear::config::Config;
+use gearwear::error::Error;
+use gearwear::gear::GearPair;
+use gearwear::report::csv::{Cell, CsvTable};
+use gearwear::report::plot::Plot;
+use gearwear::stiffness::{iso, pair_stiffness, MeshCurve, PairStiffness, ToothWear};
+use gearwear::wear::{check_cycles, WearRun};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
 
 /// Flags of `gearwear stiffness`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Wear the profiles for N cycles (driven-gear load cycles) at the configured wear
+    /// coefficient first.
+    #[arg(long, value_name = "N", default_value_t = 0.0)]
+    pub wear_cycles: f64,
+    /// Samples per mesh period (default: `stiffness.samples_per_period` of the config).
+    #[arg(long, value_name = "M")]
+    pub samples: Option<usize>,
+    /// Fourier harmonics (default: `dynamics.harmonics` of the config).
+    #[arg(long, value_name = "H")]
+    pub harmonics: Option<usize>,
+    /// Print JSON instead of a summary.
+    #[arg(long)]
+    pub json: bool,
+    /// Write CSV files and SVG plots to this directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+/// One sample of the mesh stiffness.
+#[derive(Debug, Serialize)]
+struct Sample {
+    phase: f64,
+    k_n_per_m: f64,
+    pairs: usize,
+}
+
+/// Pair stiffness components in the JSON.
+#[derive(Debug, Serialize)]
+struct Components {
+    total: f64,
+    hertz: f64,
+    bending: [f64; 2],
+    shear: [f64; 2],
+    axial: [f64; 2],
+    fillet: [f64; 2],
+}
+
+impl From<PairStiffness> for Components {
+    fn from(p: PairStiffness) -> Self {
+        Components {
+            total: p.total_n_per_m,
+            hertz: p.hertz,
+            bending: p.bending,
+            shear: p.shear,
+            axial: p.axial,
+            fillet: p.fillet,
+        }
+    }
+}
+
+/// The JSON of `gearwear stiffness`.
+#[derive(Debug, Serialize)]
+struct Output {
+    wear_cycles: f64,
+    wear_coefficient_m2_per_n: f64,
+    contact_ratio: f64,
+    mean_n_per_m: f64,
+    min_n_per_m: f64,
+    max_n_per_m: f64,
+    reference_mean_n_per_m: f64,
+    reduction_percent: f64,
+    three_pair_fraction: f64,
+    two_pair_fraction: f64,
+    one_pair_fraction: f64,
+    iso6336_mesh_n_per_m: f64,
+    iso6336_single_n_per_mm_um: f64,
+    pair_at_pitch_n_per_m: Components,
+    samples: Vec<Sample>,
+    fourier: gearwear::fourier::FourierSeries,
+}
 
 /// Run `gearwear stiffness`.
-pub fn run(_args: Args, g: &super::Global) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "`gearwear stiffness` is not available in this build yet (config: {:?})",
-        g.config
+pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
+    let mut config = Config::load(g.config.as_deref())?;
+    check_cycles("--wear-cycles", args.wear_cycles)?;
+    if let Some(m) = args.samples {
+        config.stiffness.samples_per_period = m;
+        if !(16..=16384).contains(&m) {
+            return Err(Error::invalid("--samples", m, "integer in [16, 16384]").into());
+        }
+    }
+    let m = config.stiffness.samples_per_period;
+    let harmonics = args.harmonics.unwrap_or(config.dynamics.harmonics);
+    if harmonics == 0 || harmonics >= m / 2 {
+        return Err(Error::invalid(
+            "--harmonics",
+            harmonics,
+            format!("integer in [1, samples/2 - 1 = {}]", m / 2 - 1),
+        )
+        .into());
+    }
+    let pair = GearPair::new(&config)?;
+    let panels = config.stiffness.quadrature_panels;
+    let kw = config.wear.wear_coefficient_m2_per_n;
+    let mut run = WearRun::new(&config)?;
+    if args.wear_cycles > 0.0 {
+        let sev = kw * args.wear_cycles;
+        run.advance_to(sev, sev / config.wear.steps.max(1) as f64);
+    }
+    let wear = run.tooth_wear();
+    let worn = args.wear_cycles > 0.0 && kw > 0.0;
+    let wear_ref: Option<[&ToothWear; 2]> = worn.then_some([&wear[0], &wear[1]]);
+    let curve = run.curve().clone();
+    let norm = run.normalised()?;
+    let fourier = norm.fourier(harmonics);
+    let (mn, mx) = curve
+        .mesh_n_per_m
+        .iter()
+        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
+    let iso = iso::iso6336(&pair);
+    let pitch = pair_stiffness(&pair, pair.pitch_point_position_m(), wear_ref, panels);
+    let out = Output {
+        wear_cycles: args.wear_cycles,
+        wear_coefficient_m2_per_n: kw,
+        contact_ratio: pair.contact_ratio,
+        mean_n_per_m: curve.mean_n_per_m(),
+        min_n_per_m: mn,
+        max_n_per_m: mx,
+        reference_mean_n_per_m: norm.reference_mean_n_per_m,
+        reduction_percent: norm.reduction_percent,
+        three_pair_fraction: curve.pairs_fraction(3),
+        two_pair_fraction: curve.pairs_fraction(2),
+        one_pair_fraction: curve.pairs_fraction(1),
+        iso6336_mesh_n_per_m: iso.mesh_n_per_m,
+        iso6336_single_n_per_mm_um: iso.single_n_per_mm_um,
+        pair_at_pitch_n_per_m: pitch.into(),
+        samples: curve
+            .mesh_n_per_m
+            .iter()
+            .zip(&curve.pairs)
+            .enumerate()
+            .map(|(i, (&k, &p))| Sample {
+                phase: i as f64 / m as f64,
+                k_n_per_m: k,
+                pairs: p,
+            })
+            .collect(),
+        fourier: fourier.clone(),
+    };
+    if let Some(dir) = &args.out {
+        write_outputs(dir, &pair, &curve, wear_ref, panels, &out)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!(
+            "Mesh stiffness ({} samples per mesh period{})",
+            m,
+            if worn {
+                format!(
+                    ", worn {:e} cycles at k_w = {:e} m^2/N",
+                    args.wear_cycles, kw
+                )
+            } else {
+                String::new()
+            }
+        );
+        println!("  mean            {:.5e} N/m", out.mean_n_per_m);
+        println!("  min / max       {:.5e} / {:.5e} N/m", mn, mx);
+        println!(
+            "  reduction       {:.4} % of the unworn mean {:.5e} N/m",
+            out.reduction_percent, out.reference_mean_n_per_m
+        );
+        println!(
+            "  pairs in contact: 3 for {:.4}, 2 for {:.4}, 1 for {:.4} of the period (contact ratio {:.4})",
+            out.three_pair_fraction, out.two_pair_fraction, out.one_pair_fraction, pair.contact_ratio
+        );
+        println!(
+            "  ISO 6336-1 c_gamma_alpha x b = {:.4e} N/m (c' = {:.3} N/(mm um)); ratio energy/ISO {:.3}",
+            iso.mesh_n_per_m,
+            iso.single_n_per_mm_um,
+            out.mean_n_per_m / iso.mesh_n_per_m
+        );
+        let p = &out.pair_at_pitch_n_per_m;
+        println!("  pair at the pitch point: {:.4e} N/m", p.total);
+        println!("    hertz {:.4e}", p.hertz);
+        println!(
+            "    bending  {:.4e} / {:.4e} (driving / driven)",
+            p.bending[0], p.bending[1]
+        );
+        println!("    shear    {:.4e} / {:.4e}", p.shear[0], p.shear[1]);
+        println!("    axial    {:.4e} / {:.4e}", p.axial[0], p.axial[1]);
+        println!("    fillet   {:.4e} / {:.4e}", p.fillet[0], p.fillet[1]);
+        println!(
+            "  Fourier fit, {} harmonics: a0 = {:.6}, rms error {:.3e}, max error {:.3e} (k/K_m)",
+            fourier.harmonics, fourier.a0, fourier.rms_error, fourier.max_error
+        );
+        if let Some(dir) = &args.out {
+            println!("  wrote CSV, SVG and fourier.json to {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+fn write_outputs(
+    dir: &Path,
+    pair: &GearPair,
+    curve: &MeshCurve,
+    wear: Option<[&ToothWear; 2]>,
+    panels: usize,
+    out: &Output,
+) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let m = curve.grid.samples_per_period;
+    let km0 = out.reference_mean_n_per_m;
+    // Mesh stiffness samples with the Fourier reconstruction.
+    let mut t = CsvTable::new(&["phase", "k_n_per_m", "kbar", "kbar_fourier", "pairs"]);
+    for s in &out.samples {
+        t.push(vec![
+            s.phase.into(),
+            s.k_n_per_m.into(),
+            (s.k_n_per_m / km0).into(),
+            out.fourier.eval(s.phase).into(),
+            s.pairs.into(),
+        ]);
+    }
+    t.write(&dir.join("mesh_stiffness.csv"))?;
+    // Components at each contact position of one pair.
+    let comps: Vec<(f64, PairStiffness)> = curve
+        .grid
+        .positions_m
+        .iter()
+        .map(|&s| (s, pair_stiffness(pair, s, wear, panels)))
+        .collect();
+    let mut t = CsvTable::new(&[
+        "position_mm",
+        "pair_phase",
+        "driving_pressure_angle_rad",
+        "driven_pressure_angle_rad",
+        "k_pair_n_per_m",
+        "k_hertz_n_per_m",
+        "k_bending_driving_n_per_m",
+        "k_bending_driven_n_per_m",
+        "k_shear_driving_n_per_m",
+        "k_shear_driven_n_per_m",
+        "k_axial_driving_n_per_m",
+        "k_axial_driven_n_per_m",
+        "k_fillet_driving_n_per_m",
+        "k_fillet_driven_n_per_m",
+    ]);
+    for (s, c) in &comps {
+        let (r1, r2) = pair.rolls_at(*s);
+        t.push(
+            [
+                s * 1e3,
+                s / pair.base_pitch_m,
+                pair.driving.pressure_angle_at_roll(r1),
+                pair.driven.pressure_angle_at_roll(r2),
+                c.total_n_per_m,
+                c.hertz,
+                c.bending[0],
+                c.bending[1],
+                c.shear[0],
+                c.shear[1],
+                c.axial[0],
+                c.axial[1],
+                c.fillet[0],
+                c.fillet[1],
+            ]
+            .iter()
+            .map(|&v| Cell::Num(v))
+            .collect(),
+        );
+    }
+    t.write(&dir.join("pair_components.csv"))?;
+    // Plot: mesh stiffness over two periods with the single-pair curves.
+    let mut mesh_pts = Vec::new();
+    for period in 0..2 {
+        for (i, k) in curve.mesh_n_per_m.iter().enumerate() {
+            mesh_pts.push((period as f64 + i as f64 / m as f64, *k));
+        }
+    }
+    let mut plot = Plot::new(
+        "Mesh stiffness over two mesh periods, with the single-pair curves",
+        "mesh phase Y (mesh periods)",
+        "stiffness (N/m)",
     )
+    .line("mesh stiffness", mesh_pts);
+    // Single pairs entering at Y = -2, -1, 0, 1 (each one base pitch apart).
+    for entry in -2..2 {
+        let pts: Vec<(f64, f64)> = curve
+            .grid
+            .positions_m
+            .iter()
+            .zip(&curve.pair_n_per_m)
+            .map(|(s, k)| (entry as f64 + s / pair.base_pitch_m, *k))
+            .filter(|(y, _)| (0.0..=2.0).contains(y))
+            .collect();
+        if !pts.is_empty() {
+            plot = plot.line(if entry == -2 { "single pair" } else { "" }, pts);
+        }
+    }
+    plot.x_range = Some((0.0, 2.0));
+    plot.save_svg(&dir.join("mesh_stiffness.svg"))?;
+    // Plot: components against contact position (log scale).
+    let pos = |f: &dyn Fn(&PairStiffness) -> f64| -> Vec<(f64, f64)> {
+        comps.iter().map(|(s, c)| (s * 1e3, f(c))).collect()
+    };
+    let plot = Plot::new(
+        "Stiffness components of one tooth pair along the path of contact",
+        "position on the line of action from the start of contact (mm)",
+        "stiffness (N/m)",
+    )
+    .line("pair", pos(&|c| c.total_n_per_m))
+    .line("Hertz", pos(&|c| c.hertz))
+    .line("bending, driving", pos(&|c| c.bending[0]))
+    .line("bending, driven", pos(&|c| c.bending[1]))
+    .line("shear, driving", pos(&|c| c.shear[0]))
+    .line("shear, driven", pos(&|c| c.shear[1]))
+    .line("fillet, driving", pos(&|c| c.fillet[0]))
+    .line("fillet, driven", pos(&|c| c.fillet[1]))
+    .log_y();
+    plot.save_svg(&dir.join("pair_components.svg"))?;
+    let plot_axial = Plot::new(
+        "Axial compression stiffness of one tooth pair along the path of contact",
+        "position on the line of action from the start of contact (mm)",
+        "stiffness (N/m)",
+    )
+    .line("axial, driving", pos(&|c| c.axial[0]))
+    .line("axial, driven", pos(&|c| c.axial[1]))
+    .log_y();
+    plot_axial.save_svg(&dir.join("pair_axial.svg"))?;
+    // Plot: Fourier reconstruction against the exact curve.
+    let exact: Vec<(f64, f64)> = out
+        .samples
+        .iter()
+        .map(|s| (s.phase, s.k_n_per_m / km0))
+        .collect();
+    let fine = 4 * m;
+    let recon: Vec<(f64, f64)> = (0..=fine)
+        .map(|i| {
+            let y = i as f64 / fine as f64;
+            (y, out.fourier.eval(y))
+        })
+        .collect();
+    let plot = Plot::new(
+        &format!(
+            "Fourier fit, {} harmonics (rms error {:.2e}, max {:.2e})",
+            out.fourier.harmonics, out.fourier.rms_error, out.fourier.max_error
+        ),
+        "mesh phase Y (-)",
+        "k / K_m0 (-)",
+    )
+    .line("exact (potential energy)", exact)
+    .line("Fourier series", recon);
+    plot.save_svg(&dir.join("fourier.svg"))?;
+    out.fourier.write(&dir.join("fourier.json"))?;
+    gearwear::report::write_json_atomic(&dir.join("stiffness.json"), out)?;
+    Ok(())
 }

@@ -511,3 +511,137 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
         .map(|(x, y)| (x - y).abs())
         .fold(0.0, f64::max)
 }
+
+/// One reported point of a wear run.
+#[derive(Debug, Clone, Serialize)]
+pub struct WearSnapshot {
+    /// Cycles (driven-gear load cycles).
+    pub cycles: f64,
+    /// The profiles.
+    pub state: WearState,
+    /// The worn normalised stiffness.
+    pub stiffness: NormalisedStiffness,
+}
+
+/// A wear run over `cycles` with reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct WearHistory {
+    /// Wear coefficient used, m^2/N.
+    pub wear_coefficient_m2_per_n: f64,
+    /// Snapshots at the requested cycle counts (ascending, the final count included).
+    pub snapshots: Vec<WearSnapshot>,
+    /// `(cycles, reduction percent)` after every profile update, from 0.
+    pub reduction_history: Vec<(f64, f64)>,
+}
+
+/// Run the wear model to `cycles` with `steps` profile updates (every `cycles / steps`), at
+/// the configured wear coefficient, reporting at each of `report_at` (each in `[0, cycles]`;
+/// `cycles` itself is always reported). A report point between two updates gets a shorter
+/// step to land on it.
+pub fn run_history(
+    config: &Config,
+    cycles: f64,
+    steps: usize,
+    report_at: &[f64],
+) -> Result<WearHistory> {
+    check_cycles("--cycles", cycles)?;
+    if steps == 0 || steps > 100_000 {
+        return Err(Error::invalid("--steps", steps, "integer in [1, 100000]"));
+    }
+    let mut points: Vec<f64> = Vec::new();
+    for &r in report_at {
+        if !(r.is_finite() && r >= 0.0 && r <= cycles) {
+            return Err(Error::invalid(
+                "--report-at",
+                r,
+                format!("cycle counts in [0, --cycles = {cycles:e}]"),
+            ));
+        }
+        points.push(r);
+    }
+    points.push(cycles);
+    points.sort_by(|a, b| a.total_cmp(b));
+    points.dedup();
+    let kw = config.wear.wear_coefficient_m2_per_n;
+    let mut run = WearRun::new(config)?;
+    let dn = cycles / steps as f64;
+    let mut n_now = 0.0;
+    let mut history = vec![(0.0, 0.0)];
+    let mut snapshots = Vec::new();
+    for &target in &points {
+        while n_now < target * (1.0 - 1e-12) {
+            let next_grid = ((n_now / dn + 1e-9).floor() + 1.0) * dn;
+            let next = next_grid.min(target);
+            run.step(kw * (next - n_now));
+            n_now = next;
+            history.push((n_now, run.reduction_percent()));
+        }
+        n_now = target;
+        snapshots.push(WearSnapshot {
+            cycles: target,
+            state: run.state().clone(),
+            stiffness: run.normalised()?,
+        });
+    }
+    if kw == 0.0 {
+        for h in history.iter_mut() {
+            h.1 = 0.0;
+        }
+    }
+    Ok(WearHistory {
+        wear_coefficient_m2_per_n: kw,
+        snapshots,
+        reduction_history: history,
+    })
+}
+
+/// The study's Table 3: `(cycles, reduction of the total mesh stiffness in percent)`.
+pub const STUDY_TABLE3: [(f64, f64); 4] = [(0.0, 0.0), (2e6, 0.23), (6e6, 0.72), (1e7, 1.26)];
+
+/// The cycle count the study's text gives for Table 2 ("after N = 10^6 cycles").
+pub const STUDY_TABLE2_CYCLES: f64 = 1e6;
+
+/// The study's Table 2: `(pressure angle rad, driving depth um, driven depth um)`.
+pub const STUDY_TABLE2: [(f64, f64, f64); 8] = [
+    (0.10, 65.2, 58.7),
+    (0.15, 42.1, 38.9),
+    (0.20, 25.3, 24.1),
+    (0.25, 18.7, 17.5),
+    (0.30, 22.4, 21.8),
+    (0.35, 35.6, 33.2),
+    (0.40, 52.9, 49.4),
+    (0.45, 70.1, 66.3),
+];
+
+/// Reduction of the mean mesh stiffness (percent) that given worn profiles `[driving,
+/// driven]` produce in this model (used to test the study's Table 2 against its Table 3).
+pub fn reduction_for_profiles(config: &Config, wear: [&ToothWear; 2]) -> Result<f64> {
+    let pair = GearPair::new(config)?;
+    let m = config.stiffness.samples_per_period;
+    let p = config.stiffness.quadrature_panels;
+    let unworn = mesh_curve(&pair, m, p, None).mean_n_per_m();
+    let worn = mesh_curve(&pair, m, p, Some(wear)).mean_n_per_m();
+    Ok(100.0 * (1.0 - worn / unworn))
+}
+
+/// The study's Table 2 as worn profiles of this pair `[driving, driven]`: depth against
+/// profile pressure angle, linear between the table's angles and constant beyond its ends
+/// (up to the tip; zero below the start of the active profile).
+pub fn study_table2_profiles(pair: &GearPair) -> [ToothWear; 2] {
+    let make = |g: &crate::gear::Gear, col: usize| ToothWear {
+        roll_m: STUDY_TABLE2
+            .iter()
+            .map(|r| g.base_radius_m * r.0.tan())
+            .collect(),
+        depth_m: STUDY_TABLE2
+            .iter()
+            .map(|r| if col == 0 { r.1 } else { r.2 } * 1e-6)
+            .collect(),
+        start_roll_m: g.active_start_roll_m,
+        breaks_roll_m: STUDY_TABLE2
+            .iter()
+            .map(|r| g.base_radius_m * r.0.tan())
+            .collect(),
+    };
+    [make(&pair.driving, 0), make(&pair.driven, 1)]
+}
