@@ -29,9 +29,10 @@ pub struct Config {
     pub dynamics: DynamicsConfig,
 }
 
-/// `[gear]`: the pair's common data and the two gears.
+/// `[gear]`: the pair's common data and the two gears. A field missing from
+/// `[gear.driving]` or `[gear.driven]` takes the study's value for *that* gear.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
+#[serde(from = "GearPairRaw")]
 pub struct GearPairConfig {
     /// Module, mm (study: 3.25).
     pub module_mm: f64,
@@ -43,6 +44,53 @@ pub struct GearPairConfig {
     pub driving: GearConfig,
     /// The driven gear (study: 25 teeth, x = -0.14).
     pub driven: GearConfig,
+}
+
+/// `[gear]` as written, every field optional.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+struct GearPairRaw {
+    module_mm: Option<f64>,
+    pressure_angle_deg: Option<f64>,
+    face_width_mm: Option<f64>,
+    driving: GearRaw,
+    driven: GearRaw,
+}
+
+/// `[gear.driving]` / `[gear.driven]` as written.
+#[derive(Debug, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+struct GearRaw {
+    teeth: Option<i64>,
+    profile_shift: Option<f64>,
+    addendum_coefficient: Option<f64>,
+    dedendum_coefficient: Option<f64>,
+    bore_radius_mm: Option<f64>,
+}
+
+impl GearRaw {
+    fn over(self, d: GearConfig) -> GearConfig {
+        GearConfig {
+            teeth: self.teeth.unwrap_or(d.teeth),
+            profile_shift: self.profile_shift.unwrap_or(d.profile_shift),
+            addendum_coefficient: self.addendum_coefficient.unwrap_or(d.addendum_coefficient),
+            dedendum_coefficient: self.dedendum_coefficient.unwrap_or(d.dedendum_coefficient),
+            bore_radius_mm: self.bore_radius_mm.unwrap_or(d.bore_radius_mm),
+        }
+    }
+}
+
+impl From<GearPairRaw> for GearPairConfig {
+    fn from(r: GearPairRaw) -> Self {
+        let d = GearPairConfig::default();
+        GearPairConfig {
+            module_mm: r.module_mm.unwrap_or(d.module_mm),
+            pressure_angle_deg: r.pressure_angle_deg.unwrap_or(d.pressure_angle_deg),
+            face_width_mm: r.face_width_mm.unwrap_or(d.face_width_mm),
+            driving: r.driving.over(d.driving),
+            driven: r.driven.over(d.driven),
+        }
+    }
 }
 
 /// `[gear.driving]` / `[gear.driven]`: one gear.
@@ -110,7 +158,7 @@ pub struct WearConfig {
 /// The wear coefficient calibrated to the study's 1.26 % reduction of the mean mesh stiffness
 /// at 1e7 cycles with all other defaults (`gearwear wear --calibrate-reduction 1.26 --at 1e7`);
 /// a test recalibrates and checks it.
-pub const CALIBRATED_WEAR_COEFFICIENT_M2_PER_N: f64 = 5.638_336e-16;
+pub const CALIBRATED_WEAR_COEFFICIENT_M2_PER_N: f64 = 5.636_549e-16;
 
 impl Default for GearPairConfig {
     fn default() -> Self {

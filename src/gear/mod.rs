@@ -242,14 +242,7 @@ impl GearPair {
                     g.root_radius_m * 1e3
                 )));
             }
-            if g.active_start_roll_m <= 0.0 {
-                return Err(Error::Design(format!(
-                    "{name} gear: involute interference: the mating tip reaches below the base \
-                     circle (start of active profile at roll distance {:.3} mm <= 0)",
-                    g.active_start_roll_m * 1e3
-                )));
-            }
-            if g.active_start_roll_m < g.undercut_roll_m {
+            if g.undercut_roll_m > 0.0 && g.active_start_roll_m < g.undercut_roll_m {
                 return Err(Error::Design(format!(
                     "{name} gear: undercut reaches the active profile (profile shift {} below \
                      the limit {:.4}; undercut up to roll distance {:.3} mm, active profile \
@@ -257,6 +250,13 @@ impl GearPair {
                     g.profile_shift,
                     g.undercut_limit_shift,
                     g.undercut_roll_m * 1e3,
+                    g.active_start_roll_m * 1e3
+                )));
+            }
+            if g.active_start_roll_m <= 0.0 {
+                return Err(Error::Design(format!(
+                    "{name} gear: involute interference: the mating tip reaches below the base \
+                     circle (start of active profile at roll distance {:.3} mm <= 0)",
                     g.active_start_roll_m * 1e3
                 )));
             }

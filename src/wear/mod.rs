@@ -233,7 +233,26 @@ pub fn per_pass_depth(pair: &GearPair, s_m: f64, share: f64) -> (f64, f64) {
 /// The state's profiles as [`ToothWear`] `[driving, driven]`.
 pub fn tooth_wear(pair: &GearPair, state: &WearState) -> [ToothWear; 2] {
     let sp = pair.pitch_point_position_m();
-    let (p1, p2) = pair.rolls_at(sp);
+    // Kinks and steps of the depth: the pitch point (sliding changes sign) and the positions
+    // where the number of pairs in contact, and so the load, jumps (s = j p_b, g - j p_b).
+    // The piecewise-linear depth has its kinks at the nodes next to those positions.
+    let mut marks = vec![sp];
+    let (pb, g) = (pair.base_pitch_m, pair.contact_length_m);
+    let pos = &state.positions_m;
+    for j in 1..=pair.max_pairs() {
+        for s in [j as f64 * pb, g - j as f64 * pb] {
+            if s > 0.0 && s < g {
+                let k = pos.partition_point(|&x| x < s);
+                for kk in [k.saturating_sub(1), k, k + 1] {
+                    if kk < pos.len() {
+                        marks.push(pos[kk]);
+                    }
+                }
+            }
+        }
+    }
+    let b1: Vec<f64> = marks.iter().map(|&s| pair.rolls_at(s).0).collect();
+    let b2: Vec<f64> = marks.iter().map(|&s| pair.rolls_at(s).1).collect();
     let r1: Vec<f64> = state
         .positions_m
         .iter()
@@ -252,13 +271,13 @@ pub fn tooth_wear(pair: &GearPair, state: &WearState) -> [ToothWear; 2] {
             roll_m: r1,
             depth_m: state.driving_depth_m.clone(),
             start_roll_m: pair.driving.active_start_roll_m,
-            breaks_roll_m: vec![p1],
+            breaks_roll_m: b1,
         },
         ToothWear {
             roll_m: r2,
             depth_m: d2,
             start_roll_m: pair.driven.active_start_roll_m,
-            breaks_roll_m: vec![p2],
+            breaks_roll_m: b2,
         },
     ]
 }
