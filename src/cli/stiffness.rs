@@ -17,7 +17,12 @@ use std::path::{Path, PathBuf};
 pub struct Args {
     /// Wear the profiles for N cycles (driven-gear load cycles) at the configured wear
     /// coefficient first.
-    #[arg(long, value_name = "N", default_value_t = 0.0)]
+    #[arg(
+        long,
+        value_name = "N",
+        default_value_t = 0.0,
+        allow_negative_numbers = true
+    )]
     pub wear_cycles: f64,
     /// Samples per mesh period (default: `stiffness.samples_per_period` of the config).
     #[arg(long, value_name = "M")]

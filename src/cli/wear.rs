@@ -18,21 +18,36 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Cycles to run (driven-gear load cycles; default `wear.cycles` of the config, 1e7).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_negative_numbers = true)]
     pub cycles: Option<f64>,
     /// Profile updates over the run (default `wear.steps` of the config).
     #[arg(long, value_name = "K")]
     pub steps: Option<usize>,
     /// Comma-separated cycle counts to report (default: the study's 2e6, 6e6, 1e7 that do not
     /// exceed --cycles; --cycles itself is always reported).
-    #[arg(long, value_name = "LIST", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "LIST",
+        value_delimiter = ',',
+        allow_negative_numbers = true
+    )]
     pub report_at: Option<Vec<f64>>,
     /// Calibrate the wear coefficient so that the mean mesh stiffness drops by PERCENT at
     /// --at cycles, then run with it.
-    #[arg(long, value_name = "PERCENT", requires = "at")]
+    #[arg(
+        long,
+        value_name = "PERCENT",
+        requires = "at",
+        allow_negative_numbers = true
+    )]
     pub calibrate_reduction: Option<f64>,
     /// Cycles at which --calibrate-reduction applies.
-    #[arg(long, value_name = "N", requires = "calibrate_reduction")]
+    #[arg(
+        long,
+        value_name = "N",
+        requires = "calibrate_reduction",
+        allow_negative_numbers = true
+    )]
     pub at: Option<f64>,
     /// Print JSON instead of a summary.
     #[arg(long)]

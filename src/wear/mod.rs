@@ -584,23 +584,44 @@ pub fn run_history(
     let kw = config.wear.wear_coefficient_m2_per_n;
     let mut run = WearRun::new(config)?;
     let dn = cycles / steps as f64;
-    let mut n_now = 0.0;
     let mut history = vec![(0.0, 0.0)];
     let mut snapshots = Vec::new();
-    for &target in &points {
-        while n_now < target * (1.0 - 1e-12) {
-            let next_grid = ((n_now / dn + 1e-9).floor() + 1.0) * dn;
-            let next = next_grid.min(target);
-            run.step(kw * (next - n_now));
-            n_now = next;
-            history.push((n_now, run.reduction_percent()));
+    let snap = |r: &WearRun, n: f64| -> Result<WearSnapshot> {
+        Ok(WearSnapshot {
+            cycles: n,
+            state: r.state().clone(),
+            stiffness: r.normalised()?,
+        })
+    };
+    // The main path takes exactly `steps` equal updates (the same path as [`worn`]); a report
+    // point between two updates is reached by a partial update of a copy, so it does not
+    // perturb the main path.
+    let mut pi = 0;
+    while pi < points.len() && points[pi] <= 0.0 {
+        snapshots.push(snap(&run, points[pi])?);
+        pi += 1;
+    }
+    if cycles > 0.0 {
+        for step in 1..=steps {
+            let n_prev = (step - 1) as f64 * dn;
+            let n_next = if step == steps {
+                cycles
+            } else {
+                step as f64 * dn
+            };
+            while pi < points.len() && points[pi] < n_next * (1.0 - 1e-12) {
+                let mut side = run.clone();
+                side.step(kw * (points[pi] - n_prev));
+                snapshots.push(snap(&side, points[pi])?);
+                pi += 1;
+            }
+            run.step(kw * dn);
+            history.push((n_next, run.reduction_percent()));
+            while pi < points.len() && points[pi] <= n_next * (1.0 + 1e-12) {
+                snapshots.push(snap(&run, points[pi])?);
+                pi += 1;
+            }
         }
-        n_now = target;
-        snapshots.push(WearSnapshot {
-            cycles: target,
-            state: run.state().clone(),
-            stiffness: run.normalised()?,
-        });
     }
     if kw == 0.0 {
         for h in history.iter_mut() {
