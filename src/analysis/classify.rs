@@ -89,14 +89,19 @@ pub struct Classification {
     /// The regime.
     pub regime: Regime,
     /// Period in mesh periods when periodic.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub period: Option<u32>,
     /// Largest Lyapunov exponent per mesh period.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lyapunov_per_period: Option<f64>,
     /// Largest Lyapunov exponent per unit nondimensional time `tau`.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub lyapunov_per_tau: Option<f64>,
     /// 0-1 test `K` on the Poincaré `x` sequence.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub zero_one_k: Option<f64>,
     /// Frequency of the strongest spectral line of `x`, in units of `w_h`.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub dominant_frequency_ratio: Option<f64>,
     /// One line: the evidence for the verdict.
     pub reason: String,

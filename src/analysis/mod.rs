@@ -44,6 +44,7 @@ pub struct TrajectoryAnalysis {
     /// The strongest spectral lines, strongest first (frequency in units of `w_h`).
     pub peaks: Vec<Peak>,
     /// Floquet multipliers of the detected periodic orbit (`None` unless periodic).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub floquet: Option<FloquetResult>,
 }
 

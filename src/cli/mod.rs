@@ -38,7 +38,7 @@ pub enum Command {
     /// Archard wear of both profiles over cycles and the worn mesh stiffness.
     Wear(wear::Args),
     /// Integrate one trajectory of the gear dynamics and classify it.
-    Simulate(simulate::Args),
+    Simulate(Box<simulate::Args>),
     /// Reproduce the study end to end: tables, the eight dynamic cases, bifurcation diagrams.
     Reproduce(reproduce::Args),
     /// Integrate an ensemble (sweeps or Monte Carlo) on the CPU or the GPU.
@@ -67,7 +67,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Geometry(a) => geometry::run(a, &g),
         Command::Stiffness(a) => stiffness::run(a, &g),
         Command::Wear(a) => wear::run(a, &g),
-        Command::Simulate(a) => simulate::run(a, &g),
+        Command::Simulate(a) => simulate::run(*a, &g),
         Command::Reproduce(a) => reproduce::run(a, &g),
         Command::Ensemble(a) => ensemble::run(a, &g),
         Command::Merge(a) => merge::run(a, &g),

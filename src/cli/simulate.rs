@@ -1,13 +1,190 @@
-//! `gearwear simulate` (being written).
+//! `gearwear simulate`: integrate one trajectory of the gear dynamics (CPU, f64), classify it,
+//! print the verdict (or JSON), and optionally write its CSV files and plots.
 
-/// Flags of `gearwear simulate`.
+use gearwear::config::Config;
+use gearwear::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
+use gearwear::dynamics::TrajectoryParams;
+use gearwear::report::trajectory::{self, SimulationSpec};
+use std::path::PathBuf;
+
+/// Flags of `gearwear simulate`. Every model flag defaults to the `[dynamics]` section of the
+/// configuration, whose built-in default is the study's light-load case (`F_m = 0.04`,
+/// `f_h = 0.1`, `w_h = 1`, `b = 0.5`, `xi = 0.05`, unworn).
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Mean load F_m (dimensionless; study: 0.04 light, 0.08 heavy).
+    #[arg(long, allow_negative_numbers = true)]
+    pub load: Option<f64>,
+    /// Wear cycles N of the driven gear (Archard wear with the configured coefficient); 0 = unworn.
+    #[arg(long, allow_negative_numbers = true)]
+    pub wear_cycles: Option<f64>,
+    /// Mesh frequency ratio w_h = omega_h / omega_n.
+    #[arg(long, allow_negative_numbers = true)]
+    pub omega: Option<f64>,
+    /// Damping ratio xi (>= 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub damping: Option<f64>,
+    /// Half backlash b (dimensionless, >= 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub backlash: Option<f64>,
+    /// Excitation amplitude factor f_h.
+    #[arg(long, allow_negative_numbers = true)]
+    pub fh: Option<f64>,
+    /// Excitation phase psi, rad.
+    #[arg(long, allow_negative_numbers = true)]
+    pub psi: Option<f64>,
+    /// Initial displacement x(0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub x0: Option<f64>,
+    /// Initial velocity x'(0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub v0: Option<f64>,
+    /// Mesh periods integrated, transient included.
+    #[arg(long, allow_negative_numbers = true)]
+    pub periods: Option<i64>,
+    /// Mesh periods discarded as transient (< periods).
+    #[arg(long, allow_negative_numbers = true)]
+    pub transient: Option<i64>,
+    /// RK4 steps per mesh period S.
+    #[arg(long, allow_negative_numbers = true)]
+    pub steps_per_period: Option<i64>,
+    /// Fourier harmonics of the gear stiffness (when the stiffness is the gear physics' series).
+    #[arg(long)]
+    pub harmonics: Option<usize>,
+    /// Normalised stiffness from a Fourier JSON file ({harmonics, a0, cos, sin, ...}) instead of
+    /// the gear physics (then --wear-cycles is not allowed).
+    #[arg(long, value_name = "FILE")]
+    pub stiffness: Option<PathBuf>,
+    /// Rerun with 2S steps per period and report whether the class or period changes.
+    #[arg(long)]
+    pub check_convergence: bool,
+    /// Print the result as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Write CSV files (time history, phase portrait, Poincaré points, spectrum), the four
+    /// plots and summary.json into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub out: Option<PathBuf>,
+}
+
+fn count(flag: &str, v: Option<i64>, default: u32) -> anyhow::Result<u32> {
+    match v {
+        None => Ok(default),
+        Some(n) if (0..=u32::MAX as i64).contains(&n) => Ok(n as u32),
+        Some(n) => {
+            Err(gearwear::Error::invalid(flag, n, format!("integer in [0, {}]", u32::MAX)).into())
+        }
+    }
+}
 
 /// Run `gearwear simulate`.
-pub fn run(_args: Args, g: &super::Global) -> anyhow::Result<()> {
-    anyhow::bail!(
-        "`gearwear simulate` is not available in this build yet (config: {:?})",
-        g.config
-    )
+pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
+    let config = Config::load(g.config.as_deref())?;
+    let d = &config.dynamics;
+    let params = TrajectoryParams {
+        load: args.load.unwrap_or(d.load),
+        damping: args.damping.unwrap_or(d.damping),
+        fh: args.fh.unwrap_or(d.fh),
+        omega: args.omega.unwrap_or(d.omega),
+        backlash: args.backlash.unwrap_or(d.backlash),
+        x0: args.x0.unwrap_or(d.x0),
+        v0: args.v0.unwrap_or(d.v0),
+        stiffness_index: 0,
+        _pad: 0,
+    };
+    params.validate(1)?;
+    let psi = args.psi.unwrap_or(d.psi_rad);
+    gearwear::error::check_range("--psi", psi, -1e3, 1e3)?;
+    let steps = count(
+        "--steps-per-period",
+        args.steps_per_period,
+        d.steps_per_period,
+    )?;
+    let (lo, hi) = STEPS_PER_PERIOD_RANGE;
+    if !(lo..=hi).contains(&steps) {
+        return Err(gearwear::Error::invalid(
+            "--steps-per-period",
+            steps,
+            format!("integer in [{lo}, {hi}]"),
+        )
+        .into());
+    }
+    let periods = count("--periods", args.periods, d.periods)?;
+    let transient = count("--transient", args.transient, d.transient)?;
+    if periods == 0 {
+        return Err(gearwear::Error::invalid("--periods", periods, ">= 1").into());
+    }
+    if transient >= periods {
+        return Err(gearwear::Error::invalid(
+            "--transient",
+            transient,
+            format!("< --periods ({periods})"),
+        )
+        .into());
+    }
+    let harmonics = args.harmonics.unwrap_or(d.harmonics);
+    let stiffness = match (&args.stiffness, args.wear_cycles) {
+        (Some(_), Some(_)) => {
+            anyhow::bail!("--stiffness FILE and --wear-cycles N exclude each other (a file's stiffness has no wear model)")
+        }
+        (Some(file), None) => trajectory::file_stiffness(file)?,
+        (None, cycles) => {
+            trajectory::study_stiffness(&config, cycles.unwrap_or(0.0), d.stiffness, harmonics)?.0
+        }
+    };
+    let spec = SimulationSpec {
+        params,
+        psi_rad: psi,
+        settings: trajectory::recording_settings(steps, periods, transient),
+        stiffness,
+    };
+    let sim = trajectory::simulate(&spec, args.check_convergence)?;
+    let summary = sim.summary();
+    if let Some(dir) = &args.out {
+        let files = sim.write(dir, "", "gearwear simulate")?;
+        if !args.json {
+            eprintln!("wrote {} files to {}", files.len(), dir.display());
+        }
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary)?);
+        return Ok(());
+    }
+    let c = &sim.analysis.classification;
+    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:+.5}"));
+    println!("class: {}", c.label());
+    println!("lyapunov_per_period: {}", fmt(c.lyapunov_per_period));
+    println!("lyapunov_per_tau: {}", fmt(c.lyapunov_per_tau));
+    println!("zero_one_k: {}", fmt(c.zero_one_k));
+    println!(
+        "dominant_frequency_ratio: {}",
+        fmt(c.dominant_frequency_ratio)
+    );
+    if let Some(f) = &sim.analysis.floquet {
+        println!(
+            "floquet_multipliers: {:+.5}{:+.5}i, {:+.5}{:+.5}i (moduli {:.5}, {:.5})",
+            f.multipliers[0][0],
+            f.multipliers[0][1],
+            f.multipliers[1][0],
+            f.multipliers[1][1],
+            f.moduli[0],
+            f.moduli[1]
+        );
+    }
+    println!("evidence: {}", c.reason);
+    println!("stiffness: {}", spec.stiffness.label);
+    if let Some(cv) = &sim.convergence {
+        println!(
+            "convergence: S = {} -> {}, 2S = {} -> {} ({}{})",
+            cv.steps_per_period,
+            cv.class,
+            cv.steps_per_period_doubled,
+            cv.class_doubled,
+            if cv.unchanged { "unchanged" } else { "CHANGED" },
+            cv.poincare_difference.map_or(String::new(), |d| format!(
+                ", Poincaré points differ by {d:.2e}"
+            ))
+        );
+    }
+    Ok(())
 }

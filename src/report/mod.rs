@@ -3,5 +3,7 @@
 pub mod atomic;
 pub mod csv;
 pub mod plot;
+pub mod reproduce;
+pub mod trajectory;
 
 pub use atomic::{write_atomic, write_json_atomic, write_text_atomic};
