@@ -16,13 +16,16 @@ use crate::analysis::{classify, Classification, Regime};
 use crate::backend::cpu::CpuBackend;
 use crate::backend::{Backend, EnsembleSolution};
 use crate::config::Config;
-use crate::dynamics::{EnsembleProblem, IntegrationSettings, StiffnessNodes, TrajectoryParams};
+use crate::dynamics::{
+    EnsembleProblem, IntegrationSettings, StiffnessNodes, StiffnessRepresentation, TrajectoryParams,
+};
 use crate::error::{Error, Result};
 use crate::gear::GearPair;
 use crate::report::csv::{Cell, CsvTable};
 use crate::report::plot::{Plot, Series, Style};
 use crate::report::trajectory::{self, SimulationSpec};
 use crate::report::{write_json_atomic, write_text_atomic};
+use crate::stiffness::NormalisedStiffness;
 use crate::wear::{self, WearRun, WearStiffnessTable};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -52,6 +55,8 @@ pub const WEAR_TABLE_LEVELS: usize = 41;
 /// The `w_h` window of the zoomed frequency diagram (light load): wide enough to hold the
 /// frequency shift equivalent to the study's largest stiffness reduction many times over.
 pub const OMEGA_ZOOM: (f64, f64) = (0.95, 1.10);
+/// Initial states per side of the (x0, v0) grid of the coexisting-attractor check.
+pub const IC_GRID: usize = 6;
 /// The study's two loads (light, heavy).
 pub const STUDY_LOADS: [f64; 2] = [0.04, 0.08];
 
@@ -196,6 +201,12 @@ pub struct CaseResult {
     pub agrees: bool,
     /// Files written for this case (relative to the output directory).
     pub files: Vec<String>,
+    /// Label of the same case with the other stiffness representation (exact curve when the
+    /// run used the Fourier series, and the reverse).
+    pub class_other_stiffness: String,
+    /// Labels reached from a grid of initial states (x0, v0 in [-1, 1], `IC_GRID` per side),
+    /// with counts: more than one label means coexisting attractors.
+    pub attractors_from_initial_states: Vec<(String, usize)>,
 }
 
 /// One point of a bifurcation diagram.
@@ -522,7 +533,8 @@ pub fn reproduce(config: &Config, options: &ReproduceOptions) -> Result<Reproduc
         .iter()
         .flat_map(|&l| (0..worn_states.len()).map(move |k| (l, k)))
         .collect();
-    let sims: Vec<Result<(f64, usize, trajectory::Simulation)>> = case_specs
+    #[allow(clippy::type_complexity)]
+    let sims: Vec<Result<(f64, usize, trajectory::Simulation, String)>> = case_specs
         .par_iter()
         .map(|&(load, k)| {
             let (n, ns) = &worn_states[k];
@@ -537,16 +549,26 @@ pub fn reproduce(config: &Config, options: &ReproduceOptions) -> Result<Reproduc
                 ),
                 stiffness,
             };
-            Ok((
-                load,
-                k,
-                trajectory::simulate(&spec, options.check_convergence)?,
-            ))
+            let sim = trajectory::simulate(&spec, options.check_convergence)?;
+            let other = match d.stiffness {
+                StiffnessRepresentation::Fourier => StiffnessRepresentation::Exact,
+                StiffnessRepresentation::Exact => StiffnessRepresentation::Fourier,
+            };
+            let other_spec = SimulationSpec {
+                stiffness: trajectory::curve_of(ns, *n, other, harmonics)?,
+                ..spec
+            };
+            let other_label = trajectory::simulate(&other_spec, false)?
+                .analysis
+                .classification
+                .label();
+            Ok((load, k, sim, other_label))
         })
         .collect();
     let mut cases = Vec::new();
-    for r in sims {
-        let (load, k, sim) = r?;
+    let attractors = initial_state_check(config, &case_specs, &worn_states)?;
+    for (ci, r) in sims.into_iter().enumerate() {
+        let (load, k, sim, other_label) = r?;
         let (n, ns) = &worn_states[k];
         let name = format!(
             "{}_N{}",
@@ -579,10 +601,15 @@ pub fn reproduce(config: &Config, options: &ReproduceOptions) -> Result<Reproduc
                 .filter_map(|f| f.strip_prefix(out).ok())
                 .map(|f| f.display().to_string())
                 .collect(),
+            class_other_stiffness: other_label,
+            attractors_from_initial_states: attractors[ci].clone(),
         });
     }
 
-    stage("eight cases (with 2S reruns and files)", &mut stages);
+    stage(
+        "eight cases (2S reruns, other stiffness, initial-state grid, files)",
+        &mut stages,
+    );
 
     // Bifurcation against wear: one ensemble, one trajectory per (load, cycles).
     let s = d.steps_per_period;
@@ -752,6 +779,60 @@ pub fn reproduce(config: &Config, options: &ReproduceOptions) -> Result<Reproduc
     write_text_atomic(&out.join("report.md"), &report_markdown(config, &summary))?;
     write_json_atomic(&out.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// For each case, the labels reached from an `IC_GRID` x `IC_GRID` grid of initial states
+/// `(x0, v0)` in `[-1, 1]^2` (one ensemble for all cases), with counts, most frequent first.
+fn initial_state_check(
+    config: &Config,
+    cases: &[(f64, usize)],
+    worn: &[(f64, NormalisedStiffness)],
+) -> Result<Vec<Vec<(String, usize)>>> {
+    let d = &config.dynamics;
+    let s = d.steps_per_period;
+    let stiffness = worn
+        .iter()
+        .map(|(n, ns)| trajectory::curve_of(ns, *n, d.stiffness, d.harmonics)?.nodes(s))
+        .collect::<Result<Vec<_>>>()?;
+    let g = IC_GRID;
+    let at = |i: usize| -1.0 + 2.0 * i as f64 / (g - 1) as f64;
+    let mut trajs = Vec::new();
+    for &(load, k) in cases {
+        for i in 0..g * g {
+            trajs.push(TrajectoryParams {
+                load,
+                x0: at(i % g),
+                v0: at(i / g),
+                stiffness_index: k as u32,
+                ..d.params()
+            });
+        }
+    }
+    let prob = EnsembleProblem {
+        settings: trajectory::recording_settings(s, d.periods, d.transient),
+        psi_rad: d.psi_rad,
+        stiffness,
+        trajectories: trajs,
+    };
+    let sol = CpuBackend::new().solve(&prob, &|_| {})?;
+    let labels: Vec<String> = (0..prob.len())
+        .into_par_iter()
+        .map(|i| classify(&sol, i, &prob).label())
+        .collect();
+    Ok(labels
+        .chunks(g * g)
+        .map(|chunk| {
+            let mut counts: Vec<(String, usize)> = Vec::new();
+            for l in chunk {
+                match counts.iter_mut().find(|c| &c.0 == l) {
+                    Some(c) => c.1 += 1,
+                    None => counts.push((l.clone(), 1)),
+                }
+            }
+            counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+            counts
+        })
+        .collect())
 }
 
 /// Settings of every bifurcation trajectory: `bifurcation_periods` with
@@ -1094,6 +1175,70 @@ fn findings(
             ));
         }
     }
+    let multi: Vec<String> = cases
+        .iter()
+        .filter(|c| c.attractors_from_initial_states.len() > 1)
+        .map(|c| {
+            format!(
+                "{} ({})",
+                c.name,
+                c.attractors_from_initial_states
+                    .iter()
+                    .map(|(l, n)| format!("{l} x{n}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )
+        })
+        .collect();
+    f.push(if multi.is_empty() {
+        format!(
+            "Every case reaches the same attractor from all {} initial states of a grid over \
+             x0, v0 in [-1, 1]: no coexisting attractors were found.",
+            IC_GRID * IC_GRID
+        )
+    } else {
+        format!(
+            "Coexisting attractors (grid of {} initial states, x0, v0 in [-1, 1]): {}. The \
+             cases above start from the configured state; the regime of a worn pair then also \
+             depends on where it starts.",
+            IC_GRID * IC_GRID,
+            multi.join("; ")
+        )
+    });
+    let repr_changed: Vec<String> = cases
+        .iter()
+        .filter(|c| c.class_other_stiffness != c.class)
+        .map(|c| format!("{} ({} -> {})", c.name, c.class, c.class_other_stiffness))
+        .collect();
+    f.push(if repr_changed.is_empty() {
+        "The other stiffness representation (exact curve vs truncated Fourier series) gives the \
+         same label in all eight cases."
+            .to_string()
+    } else {
+        format!(
+            "The stiffness representation matters in: {} (exact curve vs truncated Fourier series).",
+            repr_changed.join(", ")
+        )
+    });
+    let changed_2s: Vec<String> = cases
+        .iter()
+        .filter(|c| c.unchanged_at_2s == Some(false))
+        .map(|c| {
+            format!(
+                "{} ({} -> {})",
+                c.name,
+                c.class,
+                c.class_doubled.clone().unwrap_or_default()
+            )
+        })
+        .collect();
+    if cases.iter().any(|c| c.unchanged_at_2s.is_some()) {
+        f.push(if changed_2s.is_empty() {
+            "Doubling the RK4 steps per period (S -> 2S) changes no class or period.".to_string()
+        } else {
+            format!("Step-size sensitive (S -> 2S): {}.", changed_2s.join(", "))
+        });
+    }
     let red = t3.last().map_or(0.0, |r| r.percent);
     for b in bw {
         let chaotic = b
@@ -1213,12 +1358,12 @@ fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
         );
     }
     let _ = writeln!(m, "\n## The eight dynamic cases\n");
-    let _ = writeln!(m, "| Case | F_m | N | Stiffness reduction (%) | Class | λ per period | λ per τ | 0-1 K | Dominant f / w_h | Floquet moduli | Class at 2S | Study | Agrees |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let _ = writeln!(m, "| Case | F_m | N | Stiffness reduction (%) | Class | λ per period | λ per τ | 0-1 K | Dominant f / w_h | Floquet moduli | Class at 2S | Other stiffness | From {} initial states | Study | Agrees |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|", IC_GRID * IC_GRID);
     for c in &s.cases {
         let k = &c.classification;
         let _ = writeln!(
             m,
-            "| [{}](cases/{}/) | {} | {} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| [{}](cases/{}/) | {} | {} | {:.3} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
             c.name,
             c.name,
             c.load,
@@ -1232,6 +1377,12 @@ fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
             c.floquet_moduli
                 .map_or("–".into(), |f| format!("{:.4}, {:.4}", f[0], f[1])),
             c.class_doubled.clone().unwrap_or_else(|| "–".into()),
+            c.class_other_stiffness,
+            c.attractors_from_initial_states
+                .iter()
+                .map(|(l, n)| format!("{l} x{n}"))
+                .collect::<Vec<_>>()
+                .join(", "),
             c.study,
             if c.agrees { "yes" } else { "**no**" }
         );
