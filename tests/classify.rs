@@ -238,3 +238,28 @@ fn regime_names() {
     assert_eq!(Regime::Periodic.to_string(), "periodic");
     assert_eq!(Regime::Diverged.to_string(), "diverged");
 }
+
+#[test]
+fn slowly_converging_periodic_orbit_is_unresolved_not_quasi_periodic() {
+    // A period-3 orbit next to a bifurcation: a multiplier of modulus 0.995 (exponent -0.005
+    // per period, inside the zero band) leaves a slowly rotating, decaying wobble of 1e-3.
+    let prob = problem(500);
+    let golden = 0.5 * (5f64.sqrt() - 1.0);
+    let start = prob.settings.transient as f64;
+    let sol = solution(
+        &prob,
+        |t| {
+            let k = (t - start).round();
+            let base = [0.1, 0.5, -0.2][(k.rem_euclid(3.0)) as usize];
+            base + 1e-3 * 0.995f64.powf(k) * (TAU * golden * k).cos() + 0.05 * (TAU * t).sin()
+        },
+        0.995f64.ln(),
+    );
+    let c = classify(&sol, 0, &prob);
+    assert_eq!(c.regime, Regime::Unresolved, "{}", c.reason);
+    assert!(
+        c.reason.contains("nearly closes with period 3"),
+        "{}",
+        c.reason
+    );
+}

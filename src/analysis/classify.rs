@@ -9,6 +9,7 @@
 //! | period `n`    | `> +band`                      | any       | unresolved       |
 //! | no period     | `> +band`                      | `> 0.5`   | chaotic          |
 //! | no period     | `> +band`                      | `<= 0.5`  | unresolved       |
+//! | converging    | within `+-band`                | any       | unresolved       |
 //! | no period     | within `+-band`                | `<= 0.5`  | quasi-periodic   |
 //! | no period     | within `+-band`                | `> 0.5`   | unresolved       |
 //! | no period     | `< -band`                      | any       | unresolved       |
@@ -26,6 +27,12 @@
 //! * A negative exponent without a repeating section means the orbit is still converging (a
 //!   multiplier close to the unit circle) or has a period above [`super::poincare::MAX_PERIOD`]:
 //!   the run is too short to tell, so it is unresolved rather than guessed.
+//! * A periodic orbit next to a bifurcation has a multiplier close to the unit circle, so its
+//!   exponent is close to zero and its section may not have closed yet: when the best return
+//!   distance of the section falls by more than [`CONVERGING_RATIO`] between the earlier and
+//!   the later half of the record, or stays below [`NEAR_CLOSURE`] of the section's spread, it
+//!   is converging to a periodic orbit, and the verdict is unresolved (run too short) rather
+//!   than quasi-periodic.
 //! * Fewer than [`MIN_POINTS`] section points: unresolved (run too short).
 //!
 //! [`classify`] keeps no state and plans no FFT per call (the planner is cached per thread), so
@@ -132,6 +139,23 @@ pub struct Thresholds {
     pub min_points: usize,
 }
 
+/// A section whose best return distance fell by more than this factor from the earlier to the
+/// later half of the record is a periodic orbit still converging (a multiplier near the unit
+/// circle, next to a bifurcation), not a torus, even with an exponent inside the zero band.
+pub const CONVERGING_RATIO: f64 = 0.1;
+
+/// A section whose every point returns, after some `n <= MAX_PERIOD`, to within this fraction
+/// of the section's spread nearly closes: on a torus the `n`-th returns are of the order of the
+/// spread times the distance of `n` times the rotation number from an integer, far larger for
+/// any torus that can be seen; a value this small means a periodic orbit that has not
+/// converged to the return tolerance yet (or a torus thinner than a thousandth of the section).
+pub const NEAR_CLOSURE: f64 = 1e-3;
+
+/// ... or to within this fraction of the state's scale (`max(1, |x|, |v|)`): catches a
+/// whole section that is itself tiny (a period-1 orbit converging through a decaying
+/// period-2 wobble at a period doubling).
+pub const NEAR_CLOSURE_STATE: f64 = 1e-5;
+
 /// `K` above which the 0-1 test counts as indicating chaos (with a Lyapunov exponent).
 pub const ZERO_ONE_SPLIT: f64 = 0.5;
 /// Without a Lyapunov exponent, `K` must be below this for quasi-periodic ...
@@ -233,6 +257,10 @@ pub fn classify(
         return c;
     }
     let extent = poincare::extent(&points);
+    let state_scale = points
+        .iter()
+        .map(|p| p[0].abs().max(p[1].abs()))
+        .fold(1.0_f64, f64::max);
     match (period, lyap) {
         (Some(n), Some(l)) if l.per_period > band => {
             c.reason = format!(
@@ -258,7 +286,20 @@ pub fn classify(
                     c.reason = format!("evidence disagrees: {lam_txt} > 0 but {k_txt} (regular)");
                 }
             } else if l.per_period >= -band {
-                if chaos_k != Some(true) {
+                let closing = poincare::first_return(&points, |r| {
+                    r.late < CONVERGING_RATIO * r.early
+                        || r.late <= NEAR_CLOSURE * extent
+                        || r.late <= NEAR_CLOSURE_STATE * state_scale
+                });
+                if let Some(r) = closing {
+                    c.reason = format!(
+                        "run too short: the section nearly closes with period {} (returns \
+                         {:.1e} -> {:.1e} over the record, section spread {extent:.2e}, \
+                         tolerance {tol:.1e}): a periodic orbit still converging next to a \
+                         bifurcation, or a torus too thin to tell; {lam_txt}",
+                        r.period, r.early, r.late
+                    );
+                } else if chaos_k != Some(true) {
                     c.regime = Regime::QuasiPeriodic;
                     c.reason = format!(
                         "no period <= {}; {lam_txt} ~ 0; {k_txt}; section spread {extent:.3}",

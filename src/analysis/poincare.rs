@@ -91,6 +91,41 @@ pub fn detect_period(points: &[[f64; 2]], tolerance: f64) -> Option<u32> {
     None
 }
 
+/// How a section that has not (yet) closed returns after `n` points: the largest return
+/// distance over the earlier and over the later half of the record. A periodic orbit still converging has `late` far below `early` (the returns shrink
+/// geometrically with the orbit's multiplier); on a torus or a chaotic set they stay alike.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NearestReturn {
+    /// The candidate period.
+    pub period: u32,
+    /// Largest return distance over the earlier half (max norm).
+    pub early: f64,
+    /// Largest return distance over the later half.
+    pub late: f64,
+}
+
+/// The smallest period `n <= MAX_PERIOD` (and `<= len / 6`) whose [`NearestReturn`] satisfies
+/// `accept`; `None` when none does or there are fewer than 12 points.
+pub fn first_return(
+    points: &[[f64; 2]],
+    accept: impl Fn(&NearestReturn) -> bool,
+) -> Option<NearestReturn> {
+    let len = points.len();
+    if len < 12 {
+        return None;
+    }
+    let half = len / 2;
+    let max_n = MAX_PERIOD.min(len / 6);
+    (1..=max_n).find_map(|n| {
+        let r = NearestReturn {
+            period: n as u32,
+            early: return_distance(&points[..half + n], n, 0),
+            late: return_distance(points, n, half),
+        };
+        accept(&r).then_some(r)
+    })
+}
+
 /// The `x` coordinates of a point set (the scalar sequence the 0-1 test reads).
 pub fn xs(points: &[[f64; 2]]) -> Vec<f64> {
     points.iter().map(|p| p[0]).collect()
