@@ -54,7 +54,7 @@ struct State {
     dx: V,
     dv: V,
     log_sum: V,
-    status: V, // 0 running, 1 diverged (sticky)
+    status: V, // 0 running, 1 diverged (sticky), 2 the adapter cut a loop short
 }
 
 // What one dispatch does (rewritten by the host before every submission).
@@ -189,7 +189,14 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
     let h6 = p.sixth_h;
     let s_steps = d.steps;
 
-    for (var period = d.period_begin; period < d.period_end; period = period + 1u) {
+    // Loops of a software adapter may be cut short (llvmpipe stops every loop of a shader
+    // after 65535 iterations in all); the host keeps dispatches far below that, and these
+    // counters prove that every step and period of the dispatch ran (status 2 otherwise).
+    var period = d.period_begin;
+    var all_diverged = false;
+    var truncated = false;
+    for (; period < d.period_end; period = period + 1u) {
+        var steps_done = 0u;
         let in_series = d.series_ssp != 0u && period >= d.series_first;
         let stride = select(s_steps, d.series_stride, in_series);
         let series_base = g * d.series_len + (period - d.series_first) * d.series_ssp;
@@ -261,7 +268,12 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
                 v = madd(h6, sv, v);
                 k0 = k2;
                 g0 = g2;
+                steps_done = steps_done + 1u;
             }
+        }
+        if (steps_done != s_steps) {
+            truncated = true;
+            break;
         }
 
         // End of the period, tau = (period + 1) T: divergence first, then the tangent's
@@ -279,6 +291,7 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
         }
         status = select(status, V(1.0), bad);
         if (all(status != V(0.0))) {
+            all_diverged = true;
             break;
         }
         if (period >= d.poincare_first) {
@@ -286,6 +299,9 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
             poincare[k] = x;
             poincare[k + 1u] = v;
         }
+    }
+    if (truncated || (period < d.period_end && !all_diverged)) {
+        status = V(2.0);
     }
     state[g] = State(x, v, dx, dv, log_sum, status);
 }

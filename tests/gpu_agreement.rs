@@ -1,5 +1,6 @@
-//! GPU against the CPU reference on lavapipe (or any adapter): the same problem, the same
-//! recording semantics, the same numbers.
+//! GPU f64 against the CPU f64 reference on lavapipe (or any adapter): the same problem, the
+//! same recording semantics, the same numbers (the f32 sweep and the class agreement are in
+//! `gpu_study.rs`).
 //!
 //! Tolerances (issue 4): Poincaré points of periodic trajectories within 1e-4 in f32 and
 //! within 1e-9 in f64. The f32 shader mirrors `rk4` operation for operation, so on lavapipe
@@ -22,51 +23,19 @@ use gearwear::backend::{Backend, TrajectoryStatus};
 use gearwear::dynamics::Precision;
 use gpu_support::*;
 
-/// Four wear states (stiffness reductions 0, 5, 10, 15 %) x 1024 loads over [0.02, 0.10].
+/// The study's model: 256 loads over [0.02, 0.10] at each of the four wear states
+/// (N = 0, 2e6, 6e6, 1e7 cycles), `n` trajectories in all.
 fn sweep(
     precision: Precision,
     n: usize,
     periods: u32,
     transient: u32,
 ) -> gearwear::dynamics::EnsembleProblem {
-    let states = [0.0, 0.05, 0.10, 0.15]
-        .iter()
-        .map(|&r| stiffness(128, r))
-        .collect();
-    load_sweep(n, settings(precision, periods, transient, 32), states)
-}
-
-#[test]
-fn f32_sweep_of_4096_matches_cpu_f32() {
-    let problem = sweep(Precision::F32, 4096, 300, 200);
-    let gpu = gpu(GpuOptions::default());
-    let g = gpu.solve(&problem, &|_| {}).unwrap();
-    let c = CpuBackend::new().solve(&problem, &|_| {}).unwrap();
-    assert_eq!(g.status, c.status);
-    let periodic = periodic_ids(&c, 1e-6);
-    let d = max_poincare_diff(&g, &c, &periodic);
-    let identical = (0..problem.len())
-        .filter(|&i| g.poincare_of(i).eq(c.poincare_of(i)) && g.series_of(i) == c.series_of(i))
-        .count();
-    eprintln!(
-        "{}: {} periodic of {}, max Poincaré difference {d:e}, {identical} bit-identical",
-        gpu.name(),
-        periodic.len(),
-        problem.len()
-    );
-    assert!(
-        periodic.len() > problem.len() / 4,
-        "the sweep should hold periodic trajectories"
-    );
-    assert!(d <= 1e-4, "f32 Poincaré difference {d:e} > 1e-4");
-    // Lyapunov exponents per period agree closely (only the logarithm's implementation differs).
-    for i in periodic {
-        let (a, b) = (
-            g.lyapunov_per_period(i).unwrap(),
-            c.lyapunov_per_period(i).unwrap(),
-        );
-        assert!((a - b).abs() < 1e-3, "trajectory {i}: lyapunov {a} vs {b}");
-    }
+    load_sweep(
+        n,
+        settings(precision, periods, transient, 32),
+        study_stiffness(128),
+    )
 }
 
 #[test]
@@ -80,7 +49,8 @@ fn f64_sweep_matches_cpu_f64_on_periodic_trajectories() {
 
     // The adapter's f64 arithmetic is one of the two models, for every trajectory.
     let fused = g.final_state[0] == c.final_state[0];
-    for i in 0..problem.len() {
+    use rayon::prelude::*;
+    (0..problem.len()).into_par_iter().for_each(|i| {
         let (points, last) = if fused {
             (c.poincare_of(i).collect(), c.final_state[i])
         } else {
@@ -91,7 +61,7 @@ fn f64_sweep_matches_cpu_f64_on_periodic_trajectories() {
             "trajectory {i} (fused model: {fused})"
         );
         assert!(g.poincare_of(i).eq(points.into_iter()), "trajectory {i}");
-    }
+    });
 
     // Periodic: the recorded points repeat to 1e-12, i.e. the orbit has converged.
     let periodic = periodic_ids(&c, 1e-12);

@@ -173,3 +173,47 @@ fn bad_options_and_problems_are_errors() {
     let s = gpu(GpuOptions::default()).solve(&empty, &|_| {}).unwrap();
     assert_eq!(s.len, 0);
 }
+
+/// llvmpipe stops every shader loop after 65535 iterations in all; 1000 periods of S = 128
+/// asked for in one dispatch must still integrate every step (regression: it once returned
+/// wrong orbits silently).
+#[test]
+fn long_runs_are_dispatched_within_the_software_loop_limit() {
+    let mut p = mixed_problem(Precision::F32);
+    p.trajectories.truncate(8);
+    p.settings.periods = 1000;
+    p.settings.transient = 500;
+    p.settings.divergence_bound = 1e6;
+    let options = GpuOptions {
+        periods_per_dispatch: Some(1000),
+        ..GpuOptions::default()
+    };
+    let g = gpu(options).solve(&p, &|_| {}).unwrap();
+    let c = CpuBackend::new().solve(&p, &|_| {}).unwrap();
+    assert_eq!(g.poincare, c.poincare);
+    assert_eq!(g.final_state, c.final_state);
+    assert_eq!(g.status, c.status);
+}
+
+#[test]
+fn a_period_longer_than_the_software_loop_limit_is_refused_there() {
+    let steps = 32768;
+    let mut p = EnsembleProblem::single(
+        settings(Precision::F32, 2, 0, 1),
+        0.0,
+        stiffness(steps, 0.0),
+        TrajectoryParams::study_heavy_load(),
+    );
+    p.settings.steps_per_period = steps;
+    p.settings.series_periods = 0;
+    let backend = gpu(GpuOptions::default());
+    let r = backend.solve(&p, &|_| {});
+    if backend.adapter().hardware {
+        r.unwrap();
+    } else {
+        match r {
+            Err(Error::InvalidInput { field, .. }) => assert_eq!(field, "steps_per_period"),
+            other => panic!("expected a steps_per_period error, got {other:?}"),
+        }
+    }
+}

@@ -241,3 +241,29 @@ pub fn orbit_diff(a: &EnsembleSolution, b: &EnsembleSolution, i: usize, tol: f64
             }
         })
 }
+
+/// Wear cycles of the study's four wear states.
+pub const STUDY_CYCLES: [f64; 4] = [0.0, 2e6, 6e6, 1e7];
+
+/// The study's normalised mesh stiffness (Table 1 gear pair, `Config::default()`) after
+/// `STUDY_CYCLES` of Archard wear, as the 10-harmonic Fourier series the study integrates,
+/// tabulated at `steps` per period; computed once per test binary.
+pub fn study_stiffness(steps: u32) -> Vec<StiffnessNodes> {
+    use std::sync::OnceLock;
+    static SERIES: OnceLock<Vec<gearwear::fourier::FourierSeries>> = OnceLock::new();
+    let series = SERIES.get_or_init(|| {
+        let config = gearwear::config::Config::default();
+        STUDY_CYCLES
+            .iter()
+            .map(|&n| {
+                gearwear::wear::worn(&config, n)
+                    .expect("the study's worn stiffness")
+                    .fourier(10)
+            })
+            .collect()
+    });
+    series
+        .iter()
+        .map(|f| StiffnessNodes::from_fn(steps, |y| f.eval(y)).expect("positive stiffness"))
+        .collect()
+}

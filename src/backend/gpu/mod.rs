@@ -39,6 +39,18 @@ pub const DEFAULT_LANES_HARDWARE: u32 = 1;
 /// let the out-of-order core overlap them (measured in `benches/gpu_ensemble.rs`).
 pub const DEFAULT_LANES_SOFTWARE: u32 = 4;
 
+/// Loop iterations one invocation may run per dispatch (all loops together). llvmpipe
+/// (lavapipe) silently stops every loop of a shader after 65535 iterations in total
+/// (`LP_MAX_TGSI_LOOP_ITERATIONS`), which would skip steps; a dispatch runs at most this many,
+/// about `2S + 1` per period. The shader also counts its steps and reports a cut loop, which
+/// [`GpuBackend`] turns into an error.
+pub const LOOP_ITERATIONS_PER_DISPATCH: u64 = 60_000;
+
+/// Periods one dispatch may cover within [`LOOP_ITERATIONS_PER_DISPATCH`] (at least 1).
+pub fn max_periods_per_dispatch(steps_per_period: u32) -> u32 {
+    (LOOP_ITERATIONS_PER_DISPATCH / (2 * steps_per_period as u64 + 1)).max(1) as u32
+}
+
 /// Tuning of the GPU backend; the defaults are what the benchmarks chose.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GpuOptions {
@@ -50,6 +62,7 @@ pub struct GpuOptions {
     /// [`DEFAULT_LANES_HARDWARE`] on a real GPU and [`DEFAULT_LANES_SOFTWARE`] on a CPU adapter.
     pub lanes: Option<u32>,
     /// Mesh periods per dispatch; `None` = about [`DISPATCH_TRAJECTORY_STEPS`] per dispatch.
+    /// Either way at most [`max_periods_per_dispatch`].
     pub periods_per_dispatch: Option<u32>,
     /// Upper bound on trajectories per batch below what the adapter allows (`None`: limits only).
     pub max_batch: Option<u64>,
@@ -215,6 +228,20 @@ impl GpuBackend {
             ));
         }
         let cap = cap.min((n_total as u64).div_ceil(lanes as u64) * lanes as u64);
+        if 2 * s.steps_per_period as u64 + 1 > LOOP_ITERATIONS_PER_DISPATCH
+            && !self.ctx.adapter.hardware
+        {
+            return Err(Error::invalid(
+                "steps_per_period",
+                s.steps_per_period,
+                format!(
+                    "<= {} on the software adapter {} (it stops shader loops after 65535 \
+                     iterations); use --backend cpu",
+                    (LOOP_ITERATIONS_PER_DISPATCH - 1) / 2,
+                    self.ctx.adapter.name
+                ),
+            ));
+        }
         let group_slots = (wg * lanes) as u64;
         let bufs = BatchBuffers::new::<T>(&self.ctx, problem, cap, group_slots)?;
         let bind = self.ctx.scoped("binding batch buffers", || {
@@ -246,7 +273,8 @@ impl GpuBackend {
                 Some(p) => p,
                 None => (DISPATCH_TRAJECTORY_STEPS / (slots * steps as u64))
                     .clamp(1, s.periods as u64) as u32,
-            };
+            }
+            .min(max_periods_per_dispatch(steps));
             let n = (end - start) as u64;
             let batch_run = BatchRun {
                 pipe: &pipe,
@@ -393,7 +421,7 @@ impl GpuBackend {
                 .get_mapped_range()
                 .map_err(|e| Error::Gpu(format!("reading the results failed: {e}")))?;
             let bytes: &[u8] = &view;
-            convert::<T>(problem, bytes, lanes as usize, start, order, sol);
+            convert::<T>(problem, bytes, lanes as usize, start, order, sol)?;
         }
         bufs.staging.unmap();
         Ok(())
@@ -439,7 +467,7 @@ fn convert<T: Scalar>(
     start: usize,
     order: &[usize],
     sol: &mut EnsembleSolution,
-) {
+) -> Result<()> {
     let s = &problem.settings;
     let pp = s.poincare_points as usize;
     let sl = s.series_len();
@@ -463,7 +491,15 @@ fn convert<T: Scalar>(
         let x = state.get(q, 0);
         let v = state.get(q, 1);
         let log_sum = state.get(q, 4);
-        let ok = state.get(q, 5) == 0.0;
+        let status = state.get(q, 5);
+        if status == 2.0 {
+            return Err(Error::Gpu(
+                "the adapter cut a shader loop short (steps were skipped); rerun with \
+                 --backend cpu"
+                    .into(),
+            ));
+        }
+        let ok = status == 0.0;
         let p_dst = &mut sol.poincare[i * pp * 2..(i + 1) * pp * 2];
         for (e, d) in p_dst.iter_mut().enumerate() {
             *d = poincare.get(q, e);
@@ -489,6 +525,7 @@ fn convert<T: Scalar>(
             sol.status[i] = TrajectoryStatus::Diverged;
         }
     }
+    Ok(())
 }
 
 impl Backend for GpuBackend {
