@@ -117,6 +117,11 @@ fn bad_flags_are_errors_that_name_the_problem() {
         (vec!["--steps-per-period", "0"], "steps_per_period"),
         (vec!["--shard", "3/3"], "0-based"),
         (vec!["--batch-size", "0"], "--batch-size"),
+        (
+            vec!["--backend", "gpu", "--adapter", "no-such-adapter-xyz"],
+            "--adapter",
+        ),
+        (vec!["--shard", "1/2", "--resume", "--force"], "--force"),
     ] {
         // Every case fails before any integration, so the defaults (1000 periods) cost nothing.
         let mut a: Vec<String> = ["ensemble", "--backend", "cpu", "--stiffness", k, "--quiet"]

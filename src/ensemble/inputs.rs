@@ -2,7 +2,7 @@
 //! wear model of the configured gear pair, a user's stiffness file, and the backend.
 
 use super::wear_states::WearModel;
-use crate::backend::cpu::CpuBackend;
+use crate::backend::select::{select_backend, BackendKind};
 use crate::backend::Backend;
 use crate::config::Config;
 use crate::dynamics::{DynamicsConfig, Precision, StiffnessNodes, StiffnessRepresentation};
@@ -124,28 +124,26 @@ pub fn read_stiffness_file(path: &Path) -> Result<FourierSeries> {
     })
 }
 
-/// The backend `kind` (`cpu`, `gpu`, `auto`) names, its family for the run id, and a warning
-/// when `auto` fell back to the CPU.
+/// The backend `kind` (`cpu`, `gpu`, `auto`) names (through
+/// [`crate::backend::select::select_backend`]), its family for the run id (`cpu` or `gpu`,
+/// from [`Backend::name`]), and a warning when `auto` fell back to the CPU.
 #[allow(clippy::type_complexity)]
 pub fn select(
     kind: &str,
     adapter: Option<&str>,
-    _precision: Precision,
+    precision: Precision,
 ) -> Result<(Box<dyn Backend + Send + Sync>, String, Option<String>)> {
-    match kind {
-        "cpu" => Ok((Box::new(CpuBackend::new()), "cpu".into(), None)),
-        "auto" => Ok((
-            Box::new(CpuBackend::new()),
-            "cpu".into(),
-            Some(format!(
-                "no GPU backend in this build{}; running on the CPU",
-                adapter
-                    .map(|a| format!(" (adapter `{a}` ignored)"))
-                    .unwrap_or_default()
-            )),
-        )),
-        other => Err(Error::Gpu(format!(
-            "--backend {other}: no GPU backend in this build; use --backend cpu"
-        ))),
+    let kind: BackendKind = kind.parse()?;
+    let (backend, warning) = select_backend(kind, adapter, precision)?;
+    let family = backend_family(backend.as_ref());
+    Ok((backend, family, warning))
+}
+
+/// `gpu` for a backend whose name starts with `gpu` (`gpu: <adapter>`), else `cpu`.
+pub fn backend_family(b: &dyn Backend) -> String {
+    if b.name().starts_with("gpu") {
+        "gpu".into()
+    } else {
+        "cpu".into()
     }
 }

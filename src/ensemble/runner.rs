@@ -313,6 +313,11 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
             }
             crate::report::write_text_atomic(&Manifest::batch_poincare_path(&o.out, b), &text)?;
         }
+        let name = r.backend.name();
+        if m.backends.last() != Some(&name) {
+            // `auto` fell back from the GPU to the CPU during this batch.
+            m.backends.push(name);
+        }
         m.completed.insert(
             b,
             BatchRecord {
