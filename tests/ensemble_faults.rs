@@ -124,7 +124,7 @@ fn bad_flags_are_errors_that_name_the_problem() {
         (vec!["--shard", "1/2", "--resume", "--force"], "--force"),
     ] {
         // Every case fails before any integration, so the defaults (1000 periods) cost nothing.
-        let mut a: Vec<String> = ["ensemble", "--backend", "cpu", "--stiffness", k, "--quiet"]
+        let mut a: Vec<String> = ["ensemble", "--stiffness", k, "--quiet"]
             .iter()
             .map(|s| s.to_string())
             .collect();
