@@ -110,7 +110,8 @@ pub struct Args {
     /// JOB_COMPLETION_INDEX, else the whole run.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Shard count for Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX gives only the index).
+    /// Shard count for Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX gives only the index);
+    /// default: the GEARWEAR_SHARD_COUNT environment variable.
     #[arg(long, value_name = "N")]
     pub shard_count: Option<u64>,
     /// Continue the run in --out, skipping finished batches (a missing or empty --out starts it).
@@ -289,7 +290,20 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
     let (backend, family, warning) = make_backend(&a, spec.settings.precision)?;
     let env = |k: &str| std::env::var(k).ok();
     let flag = a.shard.as_deref().map(Shard::parse).transpose()?;
-    let (shard, origin) = detect(flag, a.shard_count, &env)?;
+    let count = match a.shard_count {
+        Some(n) => Some(n),
+        None => match std::env::var("GEARWEAR_SHARD_COUNT") {
+            Ok(v) if !v.trim().is_empty() => Some(v.trim().parse::<u64>().map_err(|_| {
+                Error::invalid(
+                    "GEARWEAR_SHARD_COUNT",
+                    format!("`{v}`"),
+                    "a whole number >= 1",
+                )
+            })?),
+            _ => None,
+        },
+    };
+    let (shard, origin) = detect(flag, count, &env)?;
     let quiet = a.quiet;
     if let Some(w) = warning {
         if !quiet {

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# A gearwear ensemble as a SLURM job array: one shard per array task, then one merge job.
+#
+#   jid=$(sbatch --parsable examples/slurm-ensemble.sh)
+#   sbatch --dependency=afterok:$jid examples/slurm-merge.sh
+#
+# gearwear reads SLURM_ARRAY_TASK_ID and SLURM_ARRAY_TASK_COUNT (or _MIN/_MAX) itself, so the
+# shard flag is not needed. `--resume` makes a requeued or restarted task continue from its
+# last finished batch (and start fresh when its directory is empty), so the script is
+# idempotent. Every shard must see the same inputs: same gearwear version, same config file,
+# same flags, same seed; `gearwear merge` refuses shards whose run id differs.
+#
+#SBATCH --job-name=gearwear-ensemble
+#SBATCH --array=0-7
+#SBATCH --cpus-per-task=16
+#SBATCH --mem=8G
+#SBATCH --time=04:00:00
+#SBATCH --requeue
+#SBATCH --output=gearwear-%A_%a.log
+set -euo pipefail
+
+GEARWEAR=${GEARWEAR:-gearwear}
+RUN_DIR=${RUN_DIR:-$PWD/gearwear-run}
+CONFIG=${CONFIG:-}
+# The study: light load, wear from new to 1e7 cycles against mesh frequency (a 2-D regime map).
+ENSEMBLE_ARGS=${ENSEMBLE_ARGS:-"--sweep wear_cycles=0:1e7:256 --sweep omega=0.5:1.5:256 --load 0.04 --periods 1000 --transient 500 --backend auto"}
+
+config_flag=()
+if [[ -n "$CONFIG" ]]; then config_flag=(--config "$CONFIG"); fi
+
+# shellcheck disable=SC2086  # ENSEMBLE_ARGS is a list of flags on purpose
+"$GEARWEAR" "${config_flag[@]}" ensemble $ENSEMBLE_ARGS \
+    --out "$RUN_DIR/shard-${SLURM_ARRAY_TASK_ID:?run this under sbatch --array}" \
+    --resume --quiet
