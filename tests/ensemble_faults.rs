@@ -117,6 +117,7 @@ fn bad_flags_are_errors_that_name_the_problem() {
         (vec!["--steps-per-period", "0"], "steps_per_period"),
         (vec!["--shard", "3/3"], "0-based"),
         (vec!["--batch-size", "0"], "--batch-size"),
+        (vec!["--trajectories", "5"], "without --sample"),
         (
             vec!["--backend", "gpu", "--adapter", "no-such-adapter-xyz"],
             "--adapter",

@@ -134,3 +134,28 @@ fn check_file(p: &std::path::Path) -> Result<(), TestCaseError> {
     }
     Ok(())
 }
+
+proptest! {
+    /// Any scheduler environment gives a valid shard or an error naming a variable or flag.
+    #[test]
+    fn shard_detection_any_environment(
+        vars in prop::collection::vec(
+            (prop::sample::select(vec![
+                "SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_COUNT", "SLURM_ARRAY_TASK_MIN",
+                "SLURM_ARRAY_TASK_MAX", "JOB_COMPLETION_INDEX",
+            ]),
+            prop_oneof![(0u64..20).prop_map(|v| v.to_string()), Just(u64::MAX.to_string()), "[ -x0-9]{0,4}"]),
+            0..5),
+        count in prop::option::of(0u64..20),
+    ) {
+        let map: std::collections::HashMap<&str, String> = vars.into_iter().collect();
+        let env = |k: &str| map.get(k).cloned();
+        match gearwear::ensemble::shard::detect(None, count, &env) {
+            Ok((s, _)) => prop_assert!(s.index < s.count),
+            Err(e) => {
+                let m = e.to_string();
+                prop_assert!(m.contains("SLURM") || m.contains("JOB_COMPLETION_INDEX") || m.contains("shard"), "{}", m);
+            }
+        }
+    }
+}

@@ -213,6 +213,15 @@ fn build_spec(a: &Args, r: &Resolved, stiffness: StiffnessSource) -> anyhow::Res
         )
         .into());
     }
+    if samples.is_empty() && a.trajectories.is_some_and(|n| n > 1) {
+        return Err(Error::invalid(
+            "--trajectories",
+            a.trajectories.unwrap_or(0),
+            "1 without --sample: with nothing random, every draw of a grid point would be the \
+             same trajectory",
+        )
+        .into());
+    }
     let precision = a.precision.unwrap_or(match a.backend {
         BackendArg::Cpu => Precision::F64,
         _ => Precision::F32,

@@ -93,8 +93,10 @@ pub enum ShardOrigin {
 /// - SLURM: `SLURM_ARRAY_TASK_ID` with `SLURM_ARRAY_TASK_COUNT`, or with
 ///   `SLURM_ARRAY_TASK_MIN`/`MAX` (index `ID - MIN` of `MAX - MIN + 1`; arrays with a step,
 ///   `--array=0-9:2`, need `--shard`).
-/// - Kubernetes: `JOB_COMPLETION_INDEX` with the count from `shard_count` (`--shard-count`, or
-///   `[ensemble] shards` in the config) — the pod does not see the Job's `completions`.
+///   Without either, the count comes from `shard_count`.
+/// - Kubernetes: `JOB_COMPLETION_INDEX` with the count from `shard_count` (`--shard-count N`,
+///   or the `GEARWEAR_SHARD_COUNT` environment variable set in the Job's pod template) — the
+///   pod does not see the Job's `completions`.
 pub fn detect(
     flag: Option<Shard>,
     shard_count: Option<u64>,
@@ -115,24 +117,17 @@ pub fn detect(
         }
     };
     if let Some(id) = num("SLURM_ARRAY_TASK_ID")? {
-        if let Some(n) = shard_count {
-            return Ok((
-                Shard::new(id, n, "SLURM_ARRAY_TASK_ID/--shard-count")?,
-                ShardOrigin::Slurm,
-            ));
-        }
         if let Some(n) = num("SLURM_ARRAY_TASK_COUNT")? {
             let min = num("SLURM_ARRAY_TASK_MIN")?.unwrap_or(0);
             let max = num("SLURM_ARRAY_TASK_MAX")?;
             if let Some(max) = max {
-                if max - min + 1 != n {
+                if max.checked_sub(min).map(|d| d + 1) != Some(n) {
                     return Err(Error::invalid(
                         "SLURM_ARRAY_TASK_COUNT",
                         n,
                         format!(
-                            "MAX - MIN + 1 = {} (an array with a step or a list of indices: \
-                             pass --shard I/N explicitly)",
-                            max - min + 1
+                            "MAX - MIN + 1 with MIN = {min}, MAX = {max} (an array with a step \
+                             or a list of indices: pass --shard I/N explicitly)"
                         ),
                     ));
                 }
@@ -163,6 +158,12 @@ pub fn detect(
                 ShardOrigin::Slurm,
             ));
         }
+        if let Some(n) = shard_count {
+            return Ok((
+                Shard::new(id, n, "SLURM_ARRAY_TASK_ID/--shard-count")?,
+                ShardOrigin::Slurm,
+            ));
+        }
         return Err(Error::invalid(
             "SLURM_ARRAY_TASK_ID",
             id,
@@ -174,8 +175,8 @@ pub fn detect(
             Error::invalid(
                 "JOB_COMPLETION_INDEX",
                 idx,
-                "with the shard count given by --shard-count N (the Job's `completions`) \
-                 or `shards` in the [ensemble] config section",
+                "with the shard count given by --shard-count N or GEARWEAR_SHARD_COUNT \
+                 (the Job's `completions`)",
             )
         })?;
         return Ok((
@@ -281,6 +282,13 @@ mod tests {
             detect(Some(flag), None, &slurm).unwrap(),
             (flag, ShardOrigin::Flag)
         );
+        let inverted = env(&[
+            ("SLURM_ARRAY_TASK_ID", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "2"),
+            ("SLURM_ARRAY_TASK_MIN", "5"),
+            ("SLURM_ARRAY_TASK_MAX", "1"),
+        ]);
+        assert!(detect(None, None, &inverted).is_err());
         let bad = env(&[("SLURM_ARRAY_TASK_ID", "x")]);
         assert!(detect(None, None, &bad).is_err());
     }
