@@ -422,6 +422,19 @@ fn lines(path: &Path) -> Result<impl Iterator<Item = Result<String>>> {
         .map(move |l| l.map_err(|e| Error::io(&p, e))))
 }
 
+/// Wilson score interval (95 %, z = 1.96) of a binomial proportion `k / n` (Wilson, JASA 22,
+/// 1927): well behaved at 0 and 1 and for small `n`, unlike the normal approximation.
+pub fn wilson_95(k: u64, n: u64) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let (z, n, p) = (1.96f64, n as f64, k as f64 / n as f64);
+    let d = 1.0 + z * z / n;
+    let c = (p + z * z / (2.0 * n)) / d;
+    let h = z / d * (p * (1.0 - p) / n + z * z / (4.0 * n * n)).sqrt();
+    ((c - h).max(0.0), (c + h).min(1.0))
+}
+
 /// Regime-map category of a trajectory: periodic 1..4, periodic 5+, then the other classes.
 fn category(class: Class, period: Option<u32>) -> usize {
     match (class, period) {
@@ -599,12 +612,16 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
     // Wear bins table and the Monte Carlo plot.
     if wear_col.is_some() {
         let mut t = String::from(
-            "wear_cycles_lo,wear_cycles_hi,trajectories,periodic,quasi_periodic,chaotic,unresolved,diverged,non_periodic_fraction\n",
+            "wear_cycles_lo,wear_cycles_hi,trajectories,periodic,quasi_periodic,chaotic,unresolved,diverged,non_periodic_fraction,non_periodic_ci95_lo,non_periodic_ci95_hi\n",
         );
         for b in &wear_cycle_bins {
             let c = &b.counts.counts_by_class;
+            let (lo, hi) = wilson_95(
+                c[&Class::QuasiPeriodic] + c[&Class::Chaotic],
+                b.counts.trajectories,
+            );
             t.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{}\n",
+                "{},{},{},{},{},{},{},{},{},{},{}\n",
                 format_num(b.wear_cycles_lo),
                 format_num(b.wear_cycles_hi),
                 b.counts.trajectories,
@@ -613,29 +630,50 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
                 c[&Class::Chaotic],
                 c[&Class::Unresolved],
                 c[&Class::Diverged],
-                format_num(b.counts.non_periodic_fraction)
+                format_num(b.counts.non_periodic_fraction),
+                format_num(lo),
+                format_num(hi)
             ));
         }
         crate::report::write_text_atomic(&out.join("wear_bins.csv"), &t)?;
         files.push("wear_bins.csv".into());
         if !spec.samples.is_empty() || spec.replicates > 1 {
-            let pts: Vec<(f64, f64)> = wear_cycle_bins
+            let filled: Vec<&WearBin> = wear_cycle_bins
                 .iter()
                 .filter(|b| b.counts.trajectories > 0)
+                .collect();
+            let mid = |b: &WearBin| 0.5 * (b.wear_cycles_lo + b.wear_cycles_hi);
+            let pts: Vec<(f64, f64)> = filled
+                .iter()
+                .map(|b| (mid(b), b.counts.non_periodic_fraction))
+                .collect();
+            let ci: Vec<(f64, f64)> = filled
+                .iter()
                 .map(|b| {
-                    (
-                        0.5 * (b.wear_cycles_lo + b.wear_cycles_hi),
-                        b.counts.non_periodic_fraction,
+                    let c = &b.counts.counts_by_class;
+                    wilson_95(
+                        c[&Class::QuasiPeriodic] + c[&Class::Chaotic],
+                        b.counts.trajectories,
                     )
                 })
                 .collect();
+            let lower: Vec<(f64, f64)> =
+                filled.iter().zip(&ci).map(|(b, c)| (mid(b), c.0)).collect();
+            let upper: Vec<(f64, f64)> =
+                filled.iter().zip(&ci).map(|(b, c)| (mid(b), c.1)).collect();
             let mut p = Plot::new(
                 "Probability of non-periodic motion (quasi-periodic or chaotic)",
                 Param::WearCycles.label(),
                 "fraction of trajectories (-)",
             )
             .line("", pts.clone())
-            .points("per wear-cycle bin", pts, 4);
+            .points("per wear-cycle bin", pts, 4)
+            .line("95 % interval (Wilson)", lower)
+            .line("", upper);
+            let n = p.series.len();
+            let grey = (150, 150, 150);
+            p.series[n - 2].color = grey;
+            p.series[n - 1].color = grey;
             p.y_range = Some((0.0, 1.0));
             p.save_svg(&out.join("non_periodic_vs_wear.svg"))?;
             files.push("non_periodic_vs_wear.svg".into());
@@ -775,4 +813,63 @@ pub fn peak_rss_bytes() -> Option<u64> {
     let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn wilson_interval_known_values() {
+        // Wilson (1927) / Newcombe (1998) table: 81/263 -> (0.2553, 0.3662); 0/10 -> (0, 0.2775).
+        let (a, b) = wilson_95(81, 263);
+        assert!(
+            (a - 0.2553).abs() < 5e-4 && (b - 0.3662).abs() < 5e-4,
+            "{a} {b}"
+        );
+        let (a, b) = wilson_95(0, 10);
+        assert!(a == 0.0 && (b - 0.2775).abs() < 5e-4, "{a} {b}");
+        assert_eq!(wilson_95(0, 0), (0.0, 1.0));
+    }
+
+    #[test]
+    fn rows_round_trip() {
+        let o = Outcome {
+            class: Class::Periodic,
+            period: Some(2),
+            lyapunov_per_period: Some(-0.1),
+            dominant_frequency_ratio: Some(f64::NAN),
+        };
+        let spec_text = format_row_for_test(&o);
+        assert!(spec_text.ends_with(",periodic,2,-0.1,\n"), "{spec_text}");
+        let r = parse_row(spec_text.trim_end(), 1, Path::new("t")).unwrap();
+        assert_eq!((r.id, r.class, r.period), (7, Class::Periodic, Some(2)));
+        assert_eq!(r.varied, vec![0.25]);
+    }
+
+    fn format_row_for_test(o: &Outcome) -> String {
+        let s = EnsembleSpec {
+            fixed: [0.04, 0.0, 0.0, 1.0, 0.05, 0.5, 0.1, 0.0, 0.0],
+            psi_rad: 0.0,
+            sweeps: vec![Sweep::parse("load=0:0.5:3").unwrap()],
+            samples: vec![],
+            replicates: 1,
+            seed: 0,
+            settings: IntegrationSettings::default(),
+            stiffness: crate::ensemble::spec::StiffnessSource::File {
+                series: crate::fourier::FourierSeries {
+                    harmonics: 0,
+                    a0: 1.0,
+                    cos: vec![],
+                    sin: vec![],
+                    rms_error: 0.0,
+                    max_error: 0.0,
+                    mean_n_per_m: None,
+                },
+            },
+        };
+        let mut v = [0.0; 9];
+        v[Param::Load.index()] = 0.25;
+        format_row(&s, 7, &v, o)
+    }
 }
