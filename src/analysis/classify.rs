@@ -192,8 +192,8 @@ pub fn classify(
         None
     };
     let xs = poincare::xs(&points);
-    let k = zero_one::zero_one_k(&xs);
     let tol = poincare::return_tolerance(&points, problem.settings.precision);
+    let k = zero_one::zero_one_k(&xs, tol);
     let period = poincare::detect_period(&points, tol);
     let band = lyap
         .map(|l| lyapunov::zero_tolerance_per_period(l.periods))
