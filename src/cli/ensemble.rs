@@ -110,7 +110,8 @@ pub struct Args {
     /// JOB_COMPLETION_INDEX, else the whole run.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
-    /// Shard count for Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX gives only the index).
+    /// Shard count for Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX gives only the index);
+    /// default: the GEARWEAR_SHARD_COUNT environment variable.
     #[arg(long, value_name = "N")]
     pub shard_count: Option<u64>,
     /// Continue the run in --out, skipping finished batches (a missing or empty --out starts it).
@@ -212,6 +213,15 @@ fn build_spec(a: &Args, r: &Resolved, stiffness: StiffnessSource) -> anyhow::Res
         )
         .into());
     }
+    if samples.is_empty() && a.trajectories.is_some_and(|n| n > 1) {
+        return Err(Error::invalid(
+            "--trajectories",
+            a.trajectories.unwrap_or(0),
+            "1 without --sample: with nothing random, every draw of a grid point would be the \
+             same trajectory",
+        )
+        .into());
+    }
     let precision = a.precision.unwrap_or(match a.backend {
         BackendArg::Cpu => Precision::F64,
         _ => Precision::F32,
@@ -289,7 +299,20 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
     let (backend, family, warning) = make_backend(&a, spec.settings.precision)?;
     let env = |k: &str| std::env::var(k).ok();
     let flag = a.shard.as_deref().map(Shard::parse).transpose()?;
-    let (shard, origin) = detect(flag, a.shard_count, &env)?;
+    let count = match a.shard_count {
+        Some(n) => Some(n),
+        None => match std::env::var("GEARWEAR_SHARD_COUNT") {
+            Ok(v) if !v.trim().is_empty() => Some(v.trim().parse::<u64>().map_err(|_| {
+                Error::invalid(
+                    "GEARWEAR_SHARD_COUNT",
+                    format!("`{v}`"),
+                    "a whole number >= 1",
+                )
+            })?),
+            _ => None,
+        },
+    };
+    let (shard, origin) = detect(flag, count, &env)?;
     let quiet = a.quiet;
     if let Some(w) = warning {
         if !quiet {
