@@ -38,11 +38,11 @@ pub enum Command {
     /// Archard wear of both profiles over cycles and the worn mesh stiffness.
     Wear(wear::Args),
     /// Integrate one trajectory of the gear dynamics and classify it.
-    Simulate(simulate::Args),
+    Simulate(Box<simulate::Args>),
     /// Reproduce the study end to end: tables, the eight dynamic cases, bifurcation diagrams.
     Reproduce(reproduce::Args),
     /// Integrate an ensemble (sweeps or Monte Carlo) on the CPU or the GPU.
-    Ensemble(ensemble::Args),
+    Ensemble(Box<ensemble::Args>),
     /// Merge the outputs of ensemble shards into one result.
     Merge(merge::Args),
     /// Convert physical gear-pair data (speed, torque, backlash, damping) to the model's
@@ -67,9 +67,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Geometry(a) => geometry::run(a, &g),
         Command::Stiffness(a) => stiffness::run(a, &g),
         Command::Wear(a) => wear::run(a, &g),
-        Command::Simulate(a) => simulate::run(a, &g),
+        Command::Simulate(a) => simulate::run(*a, &g),
         Command::Reproduce(a) => reproduce::run(a, &g),
-        Command::Ensemble(a) => ensemble::run(a, &g),
+        Command::Ensemble(a) => ensemble::run(*a, &g),
         Command::Merge(a) => merge::run(a, &g),
         Command::Nondim(a) => nondim::run(a, &g),
         Command::Devices(a) => devices::run(a, &g),
