@@ -62,51 +62,56 @@ pub trait Arith:
     fn two() -> Self;
 }
 
-macro_rules! scalar_arith {
-    ($t:ty, $madd:expr) => {
-        impl Arith for $t {
-            #[inline(always)]
-            fn madd(a: Self, b: Self, c: Self) -> Self {
-                $madd(a, b, c)
-            }
-            #[inline(always)]
-            fn max_sel(self, o: Self) -> Self {
-                if self > o {
-                    self
-                } else {
-                    o
-                }
-            }
-            #[inline(always)]
-            fn min_sel(self, o: Self) -> Self {
-                if self < o {
-                    self
-                } else {
-                    o
-                }
-            }
-            #[inline(always)]
-            fn nonzero_select(self, a: Self) -> Self {
-                if self != 0.0 {
-                    a
-                } else {
-                    0.0
-                }
-            }
-            #[inline(always)]
-            fn two() -> Self {
-                2.0
-            }
+/// Every [`Real`] is an [`Arith`] with the scalar semantics documented there.
+impl<T: Real> Arith for T {
+    #[inline(always)]
+    fn madd(a: Self, b: Self, c: Self) -> Self {
+        Real::madd(a, b, c)
+    }
+    #[inline(always)]
+    fn max_sel(self, o: Self) -> Self {
+        if self > o {
+            self
+        } else {
+            o
         }
-    };
+    }
+    #[inline(always)]
+    fn min_sel(self, o: Self) -> Self {
+        if self < o {
+            self
+        } else {
+            o
+        }
+    }
+    #[inline(always)]
+    fn nonzero_select(self, a: Self) -> Self {
+        if self != T::ZERO {
+            a
+        } else {
+            T::ZERO
+        }
+    }
+    #[inline(always)]
+    fn two() -> Self {
+        T::TWO
+    }
 }
-
-scalar_arith!(f32, |a: f32, b: f32, c: f32| a * b + c);
-scalar_arith!(f64, |a: f64, b: f64, c: f64| a.mul_add(b, c));
 
 /// The floating-point types the integrators run in (f32 and f64).
 pub trait Real:
-    Arith + Send + Sync + 'static + Debug + PartialOrd + PartialEq + Div<Output = Self>
+    Copy
+    + Send
+    + Sync
+    + 'static
+    + Debug
+    + PartialOrd
+    + PartialEq
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
 {
     /// 0.
     const ZERO: Self;
@@ -114,12 +119,14 @@ pub trait Real:
     const ONE: Self;
     /// 2.
     const TWO: Self;
-    /// True when [`Arith::madd`] is fused (a single rounding).
+    /// True when [`Real::madd`] is fused (a single rounding).
     const FUSED: bool;
     /// Round an f64 to this type (nearest).
     fn from_f64(v: f64) -> Self;
     /// Widen to f64 (exact).
     fn to_f64(self) -> f64;
+    /// `a * b + c`: fused in f64, two roundings in f32 (see the module docs).
+    fn madd(a: Self, b: Self, c: Self) -> Self;
     /// Square root (correctly rounded).
     fn sqrt(self) -> Self;
     /// Natural logarithm.
@@ -142,6 +149,10 @@ impl Real for f32 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self as f64
+    }
+    #[inline(always)]
+    fn madd(a: Self, b: Self, c: Self) -> Self {
+        a * b + c
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
@@ -173,6 +184,10 @@ impl Real for f64 {
     #[inline(always)]
     fn to_f64(self) -> f64 {
         self
+    }
+    #[inline(always)]
+    fn madd(a: Self, b: Self, c: Self) -> Self {
+        a.mul_add(b, c)
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
