@@ -220,6 +220,57 @@ fn lyapunov_of_the_linear_damped_oscillator_is_minus_xi() {
 }
 
 #[test]
+fn strongly_damped_tangent_does_not_underflow() {
+    // Overdamped linear case: xi = 1.25, kappa = 1, b = 0, so mu = -0.5 and -2.0 (real).
+    // At w_h = 0.02 (T = 314) the slow mode decays by e^(-0.5 T) = e^-157 per period, below
+    // f32's smallest normal number (e^-87); the in-period rescaling keeps the tangent
+    // representable. After the first period the tangent lies on the slow eigenvector (the fast
+    // mode is 0.42^512 times smaller), so each period multiplies it by exactly P(h mu)^S with
+    // P(z) = 1 + z + z^2/2 + z^3/6 + z^4/24 the RK4 amplification, and the exponent per unit
+    // tau is ln P(-0.5 h) / h (about -0.5, RK4's error at h = 0.61).
+    let s = 512u32;
+    let h = std::f64::consts::TAU / 0.02 / s as f64;
+    let z = -0.5 * h;
+    let p_z = 1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0;
+    let expected = p_z.ln() / h;
+    for precision in [Precision::F32, Precision::F64] {
+        let set = IntegrationSettings {
+            steps_per_period: s,
+            periods: 40,
+            transient: 5,
+            poincare_points: 5,
+            series_samples_per_period: 0,
+            series_periods: 0,
+            lyapunov: true,
+            precision,
+            divergence_bound: 1e6,
+        };
+        let params = TrajectoryParams {
+            damping: 1.25,
+            omega: 0.02,
+            backlash: 0.0,
+            ..TrajectoryParams::study_light_load()
+        };
+        let p =
+            EnsembleProblem::single(set, 0.0, StiffnessNodes::constant(s, 1.0).unwrap(), params);
+        for be in [CpuBackend::new(), CpuBackend::scalar()] {
+            let sol = solve(&be, &p);
+            assert_eq!(sol.status[0], TrajectoryStatus::Finished, "{precision}");
+            let per_tau = sol.lyapunov_per_period(0).unwrap() / params.mesh_period_tau();
+            let tol = if precision == Precision::F64 {
+                1e-10
+            } else {
+                1e-5
+            };
+            assert!(
+                (per_tau - expected).abs() < tol,
+                "{precision}: lambda {per_tau} vs {expected}"
+            );
+        }
+    }
+}
+
+#[test]
 fn f32_agrees_with_f64_on_periodic_cases() {
     // Three cases that settle on a period-1 orbit with this stiffness (checked below in f64):
     // the study's heavy load, a large load, and the light load with strong damping. The f32

@@ -431,6 +431,61 @@ pub fn tangent_norm<R: Real>(dx: R, dv: R) -> R {
     R::madd(dx, dx, dv * dv).sqrt()
 }
 
+/// Steps between checks of the tangent's size ([`tangent_rescale`]): after steps `j` of a
+/// period with `j % TANGENT_CHECK_STEPS == TANGENT_CHECK_STEPS - 1`.
+pub const TANGENT_CHECK_STEPS: usize = 8;
+
+/// `(tiny, big, ln big)`: a tangent with `max(|dx|, |dv|) < tiny` is multiplied by
+/// `big = 1 / tiny`: `2^-60` / `2^60` in f32, `2^-500` / `2^500` in f64 (powers of two, so the
+/// scaling is exact and commutes with the linear tangent step bit for bit).
+pub fn tangent_scale_limits<R: Real>() -> (R, R, f64) {
+    // f32-like types round f64::MIN_POSITIVE to zero.
+    let e = if R::from_f64(f64::MIN_POSITIVE) == R::ZERO {
+        60
+    } else {
+        500
+    };
+    let big = 2f64.powi(e);
+    (
+        R::from_f64(1.0 / big),
+        R::from_f64(big),
+        e as f64 * std::f64::consts::LN_2,
+    )
+}
+
+/// Keep a fast-decaying tangent out of the subnormal range within a period: if
+/// `max(|dx|, |dv|) < tiny`, scale both by `big` and count it in `rescales`
+/// ([`tangent_scale_limits`]). The period's `ln n` is then `ln(n) - rescales ln(big)`
+/// ([`tangent_log_norm`]). Without this, a strongly damped trajectory (`lambda T < -87` in
+/// f32) would underflow to a zero tangent and be lost.
+#[inline(always)]
+pub fn tangent_rescale<R: Real>(dx: &mut R, dv: &mut R, rescales: &mut u32, tiny: R, big: R) {
+    let m = {
+        let (a, b) = (dx.abs(), dv.abs());
+        if a > b {
+            a
+        } else {
+            b
+        }
+    };
+    if m < tiny {
+        *dx = *dx * big;
+        *dv = *dv * big;
+        *rescales += 1;
+    }
+}
+
+/// `ln` of the true tangent norm at the end of a period: `ln(n)` when the tangent was never
+/// rescaled (bit for bit the plain computation), else `ln(n) - rescales ln(big)`.
+#[inline(always)]
+pub fn tangent_log_norm<R: Real>(n: R, rescales: u32, ln_big: f64) -> R {
+    if rescales == 0 {
+        n.ln()
+    } else {
+        n.ln() - R::from_f64(rescales as f64 * ln_big)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

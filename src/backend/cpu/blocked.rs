@@ -248,6 +248,9 @@ fn run_block<R: Real, K: KSource<R>, const TANGENT: bool, const W: usize>(
     let mut alive = [false; LANES];
     alive[..n_real].iter_mut().for_each(|a| *a = true);
     let mut log_sum = [R::ZERO; LANES];
+    const CHECK: usize = rk4::TANGENT_CHECK_STEPS;
+    let (tiny, big, ln_big) = rk4::tangent_scale_limits::<R>();
+    let mut rescales = [0u32; LANES];
     const REPORT_EVERY: usize = 16;
     let mut reported = 0usize;
 
@@ -264,6 +267,16 @@ fn run_block<R: Real, K: KSource<R>, const TANGENT: bool, const W: usize>(
             }
             let cc = [c[2 * j], c[2 * j + 1], c[2 * j + 2]];
             block.step::<K, TANGENT, W>(ks, cc, j);
+            if TANGENT && j % CHECK == CHECK - 1 {
+                let lanes = block
+                    .dx
+                    .iter_mut()
+                    .zip(block.dv.iter_mut())
+                    .zip(&mut rescales);
+                for ((dx, dv), count) in lanes.take(n_real) {
+                    rk4::tangent_rescale(dx, dv, count, tiny, big);
+                }
+            }
         }
         // End of period: divergence, renormalisation, Poincaré point; lane by lane.
         let mut any_alive = false;
@@ -280,8 +293,9 @@ fn run_block<R: Real, K: KSource<R>, const TANGENT: bool, const W: usize>(
                     block.dx[i] = block.dx[i] / n;
                     block.dv[i] = block.dv[i] / n;
                     if period >= transient {
-                        log_sum[i] = log_sum[i] + n.ln();
+                        log_sum[i] = log_sum[i] + rk4::tangent_log_norm(n, rescales[i], ln_big);
                     }
+                    rescales[i] = 0;
                 }
             }
             if !ok {

@@ -6,7 +6,11 @@
 //! * series sample `m` of period `p` = `x` before the step that starts at `p T + m T / ssp`, kept
 //!   for the last `series_periods` periods;
 //! * Lyapunov: tangent from `(1, 0)` at `tau = 0`, renormalised at the end of every period by its
-//!   norm `n`, `ln n` summed for `p >= transient`;
+//!   norm `n`, `ln n` summed for `p >= transient`. Within a period, after every 8th step, a
+//!   tangent below `2^-60` (f32) / `2^-500` (f64) is scaled up by the inverse power of two and
+//!   the scaling is taken out of `ln n` ([`crate::dynamics::rk4::tangent_rescale`]): exact, it
+//!   changes nothing for a tangent that stays above that size, and keeps a strongly damped
+//!   trajectory (decay by more than `e^-87` in one period, in f32) from underflowing to zero;
 //! * divergence: at the end of a period, a non-finite `x`/`v`, `|x|` or `|v|` above
 //!   `divergence_bound`, or a non-finite or zero tangent norm marks the trajectory `Diverged`;
 //!   its integration stops and everything it recorded is returned as 0.

@@ -62,6 +62,9 @@ pub(crate) fn integrate<R: Real>(prep: &Prepared<R>, t: &TrajectoryParams) -> Tr
     let mut st = State::new(R::from_f64(t.x0), R::from_f64(t.v0));
     let mut rec = TrajectoryRecord::zeroed(set);
     let mut log_sum = R::ZERO;
+    const CHECK: usize = rk4::TANGENT_CHECK_STEPS;
+    let (tiny, big, ln_big) = rk4::tangent_scale_limits::<R>();
+    let mut rescales = 0u32;
 
     for period in 0..periods {
         let record_series = ssp > 0 && period >= series_from;
@@ -73,6 +76,9 @@ pub(crate) fn integrate<R: Real>(prep: &Prepared<R>, t: &TrajectoryParams) -> Tr
             let cc = [c[2 * j], c[2 * j + 1], c[2 * j + 2]];
             if set.lyapunov {
                 rk4::step_tangent(&mut st, &p, k, cc);
+                if j % CHECK == CHECK - 1 {
+                    rk4::tangent_rescale(&mut st.dx, &mut st.dv, &mut rescales, tiny, big);
+                }
             } else {
                 rk4::step(&mut st, &p, k, cc);
             }
@@ -90,8 +96,9 @@ pub(crate) fn integrate<R: Real>(prep: &Prepared<R>, t: &TrajectoryParams) -> Tr
             st.dx = st.dx / n;
             st.dv = st.dv / n;
             if period >= transient {
-                log_sum = log_sum + n.ln();
+                log_sum = log_sum + rk4::tangent_log_norm(n, rescales, ln_big);
             }
+            rescales = 0;
         }
         if period >= poincare_from {
             let i = period - poincare_from;
