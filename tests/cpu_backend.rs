@@ -465,3 +465,22 @@ fn bad_input_is_an_error_naming_the_field() {
         Err(Error::InvalidInput { field, .. }) if field == "threads"
     ));
 }
+
+#[test]
+fn empty_ensemble_and_lone_trajectory() {
+    let mut p = mixed_problem(Precision::F64, true);
+    let one = EnsembleProblem {
+        trajectories: vec![p.trajectories[17]],
+        ..p.clone()
+    };
+    p.trajectories.clear();
+    let sol = solve(&CpuBackend::new(), &p);
+    assert_eq!(sol.len, 0);
+    assert!(sol.poincare.is_empty() && sol.status.is_empty());
+    // A lone trajectory runs one chunk of the blocked path; it equals the scalar reference.
+    assert_bitwise(
+        &solve(&CpuBackend::scalar(), &one),
+        &solve(&CpuBackend::new(), &one),
+        "lone trajectory",
+    );
+}
