@@ -158,7 +158,7 @@ pub struct WearConfig {
 /// The wear coefficient calibrated to the study's 1.26 % reduction of the mean mesh stiffness
 /// at 1e7 cycles with all other defaults (`gearwear wear --calibrate-reduction 1.26 --at 1e7`);
 /// a test recalibrates and checks it.
-pub const CALIBRATED_WEAR_COEFFICIENT_M2_PER_N: f64 = 5.636_549e-16;
+pub const CALIBRATED_WEAR_COEFFICIENT_M2_PER_N: f64 = 5.636_551e-16;
 
 impl Default for GearPairConfig {
     fn default() -> Self {

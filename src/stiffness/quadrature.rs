@@ -24,8 +24,9 @@ pub const GL8_WEIGHTS: [f64; 8] = [
     0.101_228_536_290_376_26,
 ];
 
-/// Integrate `f` over `[a, b]` split at the sorted `breaks` (those strictly inside) and then
-/// into `panels` equal panels per segment, each with the 8-point rule. `f` returns several
+/// Integrate `f` over `[a, b]` split at the `breaks` (those strictly inside), each segment
+/// into `max(1, ceil(panels x segment length / (b - a)))` equal panels (so `panels` over the
+/// whole interval, and at least one per segment), each with the 8-point rule. `f` returns several
 /// integrands at once (`N` of them) so that shared work is done once per node.
 pub fn integrate<const N: usize>(
     a: f64,
@@ -45,11 +46,15 @@ pub fn integrate<const N: usize>(
     }
     cuts.push(hi);
     cuts.sort_by(|x, y| x.total_cmp(y));
-    let panels = panels.max(1);
+    let total = (hi - lo).max(f64::MIN_POSITIVE);
     for seg in cuts.windows(2) {
         let (s0, s1) = (seg[0], seg[1]);
-        let w = (s1 - s0) / panels as f64;
-        for p in 0..panels {
+        if s1 <= s0 {
+            continue;
+        }
+        let n = ((panels.max(1) as f64 * (s1 - s0) / total).ceil() as usize).max(1);
+        let w = (s1 - s0) / n as f64;
+        for p in 0..n {
             let p0 = s0 + w * p as f64;
             let half = 0.5 * w;
             let mid = p0 + half;
