@@ -10,9 +10,10 @@ use std::hint::black_box;
 
 fn stiffness(c: &mut Criterion) {
     let config = Config::default();
-    c.bench_function("stiffness: unworn curve, 512 samples (stiffness::unworn)", |b| {
-        b.iter(|| black_box(unworn(black_box(&config)).unwrap()))
-    });
+    c.bench_function(
+        "stiffness: unworn curve, 512 samples (stiffness::unworn)",
+        |b| b.iter(|| black_box(unworn(black_box(&config)).unwrap())),
+    );
     let pair = GearPair::new(&config).unwrap();
     let mut run = WearRun::new(&config).unwrap();
     let s = severity(config.wear.wear_coefficient_m2_per_n, 1e7);
@@ -27,9 +28,10 @@ fn wear(c: &mut Criterion) {
     let config = Config::default();
     let mut g = c.benchmark_group("wear");
     g.sample_size(10);
-    g.bench_function("calibrated wear run to 1e7 cycles, 50 updates (wear::worn)", |b| {
-        b.iter(|| black_box(worn(&config, 1e7).unwrap()))
-    });
+    g.bench_function(
+        "calibrated wear run to 1e7 cycles, 50 updates (wear::worn)",
+        |b| b.iter(|| black_box(worn(&config, 1e7).unwrap())),
+    );
     let s = severity(config.wear.wear_coefficient_m2_per_n, 1e7);
     g.bench_function("severity table, 64 levels up to 1e7 cycles", |b| {
         b.iter(|| black_box(WearStiffnessTable::build(&config, s, 64).unwrap()))
