@@ -1,6 +1,9 @@
 //! Where an [`EnsembleProblem`] is solved. Every backend takes the same problem and returns the
 //! same [`EnsembleSolution`]; swapping CPU for GPU changes one argument.
 
+pub mod gpu;
+pub mod select;
+
 use crate::dynamics::EnsembleProblem;
 use crate::error::Result;
 use serde::{Deserialize, Serialize};
@@ -71,3 +74,6 @@ pub trait Backend {
     /// Integrate every trajectory of `problem`. `progress` is called now and then.
     fn solve(&self, problem: &EnsembleProblem, progress: Progress) -> Result<EnsembleSolution>;
 }
+
+pub mod cpu;
+pub use cpu::CpuBackend;
