@@ -48,10 +48,13 @@ pub fn estimate(
 /// `periods` periods cannot be told from zero.
 ///
 /// For a regular orbit `ln |d_N|` stays within a bounded distance `C` of `N lambda` (the
-/// tangent's oscillation about its mean growth), so the estimate's error is about `C / N`; on
-/// this model's tori `C` is a few units (measured: up to about 3 for the study's cases). We take
-/// `C = 5`, and never less than 0.005 per period (a tenth of the damping's `xi T ~ 0.3`
-/// scale divided by 60), so `N = 500` periods give a band of `+-0.01` per period.
+/// tangent's oscillation about its mean growth, the log of how far the tangent map of a torus
+/// stretches and folds a vector before it returns), so the estimate's error is about `C / N`.
+/// `C` is a few units unless the torus is strongly sheared; we take `C = 5`, and never less
+/// than 0.005 per period (1.6 % of the damping's own scale `xi T = 0.31` at the study's
+/// values), so `N = 500` periods give a band of `+-0.01` per period. The test suite's linear
+/// case shows the other side: a periodic orbit's estimate is within `3e-5` per unit `tau` of
+/// its exact exponent, far inside the band.
 pub fn zero_tolerance_per_period(periods: u32) -> f64 {
     if periods == 0 {
         return f64::INFINITY;

@@ -42,7 +42,10 @@ pub struct Peak {
 struct Cache {
     planner: FftPlanner<f64>,
     windows: HashMap<usize, Rc<Vec<f64>>>,
+    /// `e^{-2 pi i k / n}` for `k = 0..=n/2`, per even `n` (the real-FFT post-processing).
+    twiddles: HashMap<usize, Rc<Vec<Complex<f64>>>>,
     buffer: Vec<Complex<f64>>,
+    bins: Vec<Complex<f64>>,
     scratch: Vec<Complex<f64>>,
 }
 
@@ -50,7 +53,9 @@ thread_local! {
     static CACHE: RefCell<Cache> = RefCell::new(Cache {
         planner: FftPlanner::new(),
         windows: HashMap::new(),
+        twiddles: HashMap::new(),
         buffer: Vec::new(),
+        bins: Vec::new(),
         scratch: Vec::new(),
     });
 }
@@ -74,30 +79,68 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
             .entry(n)
             .or_insert_with(|| Rc::new(hann(n)))
             .clone();
-        let fft = cache.planner.plan_fft_forward(n.max(1));
         let mean = if n > 0 {
             series.iter().sum::<f64>() / n as f64
         } else {
             0.0
         };
-        cache.buffer.clear();
-        cache.buffer.extend(
-            series
-                .iter()
-                .zip(window.iter())
-                .map(|(&x, &w)| Complex::new((x - mean) * w, 0.0)),
-        );
-        if n > 0 {
+        let value = |j: usize| (series[j] - mean) * window[j];
+        cache.bins.clear();
+        if n >= 4 && n % 2 == 0 {
+            // Real input of even length: one complex FFT of length n/2 on
+            // z_k = x_{2k} + i x_{2k+1}, then X_k = E_k + e^{-2 pi i k/n} O_k with
+            // E_k = (Z_k + conj Z_{m-k}) / 2 and O_k = (Z_k - conj Z_{m-k}) / (2i), m = n/2.
+            let m = n / 2;
+            let tw = cache
+                .twiddles
+                .entry(n)
+                .or_insert_with(|| {
+                    Rc::new(
+                        (0..=m)
+                            .map(|k| {
+                                let a = -std::f64::consts::TAU * k as f64 / n as f64;
+                                Complex::new(a.cos(), a.sin())
+                            })
+                            .collect(),
+                    )
+                })
+                .clone();
+            cache.buffer.clear();
+            cache
+                .buffer
+                .extend((0..m).map(|k| Complex::new(value(2 * k), value(2 * k + 1))));
+            let fft = cache.planner.plan_fft_forward(m);
             let need = fft.get_inplace_scratch_len();
             if cache.scratch.len() < need {
                 cache.scratch.resize(need, Complex::new(0.0, 0.0));
             }
             fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
+            let z = &cache.buffer;
+            for k in 0..=m {
+                let zk = z[k % m];
+                let zc = z[(m - k) % m].conj();
+                let e = (zk + zc) * 0.5;
+                let o = (zk - zc) * Complex::new(0.0, -0.5);
+                cache.bins.push(e + tw[k] * o);
+            }
+        } else if n > 0 {
+            cache.buffer.clear();
+            cache
+                .buffer
+                .extend((0..n).map(|j| Complex::new(value(j), 0.0)));
+            let fft = cache.planner.plan_fft_forward(n);
+            let need = fft.get_inplace_scratch_len();
+            if cache.scratch.len() < need {
+                cache.scratch.resize(need, Complex::new(0.0, 0.0));
+            }
+            fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
+            let half = n / 2 + 1;
+            let (buf, bins) = (&cache.buffer, &mut cache.bins);
+            bins.extend_from_slice(&buf[..half]);
         }
         let wsum: f64 = window.iter().sum();
         let scale = if wsum > 0.0 { 2.0 / wsum } else { 0.0 };
-        let half = if n > 0 { n / 2 + 1 } else { 0 };
-        f(&cache.buffer[..half], scale)
+        f(&cache.bins, scale)
     })
 }
 
@@ -245,6 +288,31 @@ impl Spectrum {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn real_fft_path_equals_the_complex_fft() {
+        // Even lengths go through the half-length real-input path; compare every bin with a
+        // direct complex FFT of the same windowed signal (odd length 4095 + one sample is
+        // not needed: the direct path is what odd lengths use).
+        let x: Vec<f64> = (0..1000)
+            .map(|j| ((j * j) as f64 * 0.001).sin() + 0.3 * (j as f64 * 0.7).cos())
+            .collect();
+        let n = x.len();
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let w = hann(n);
+        let mut buf: Vec<Complex<f64>> = x
+            .iter()
+            .zip(&w)
+            .map(|(v, w)| Complex::new((v - mean) * w, 0.0))
+            .collect();
+        FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+        with_amplitudes(&x, |bins, _| {
+            assert_eq!(bins.len(), n / 2 + 1);
+            for (k, b) in bins.iter().enumerate() {
+                assert!((b - buf[k]).norm() < 1e-10, "bin {k}: {b} vs {}", buf[k]);
+            }
+        });
+    }
 
     #[test]
     fn sine_amplitude_and_frequency() {

@@ -185,22 +185,48 @@ pub fn zero_one_k_with(phi: &[f64], c_values: usize, max_lags: usize) -> Option<
 }
 
 /// `sum_{j < len - lag} (p[j+lag] - p[j])^2 + (q[j+lag] - q[j])^2`, with eight independent
-/// accumulators so the compiler can vectorise the reduction.
+/// accumulators so the compiler can vectorise the reduction. On x86-64 with AVX2 the same code
+/// is compiled for 256-bit registers and chosen at run time; the arithmetic (eight lanes, the
+/// same order, no contraction into FMA) is identical, so the result is bit-for-bit the same on
+/// every machine.
 fn mean_square_step(p: &[f64], q: &[f64], lag: usize) -> f64 {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU supports AVX2 (checked just above).
+            return unsafe { mean_square_step_avx2(p, q, lag) };
+        }
+    }
+    mean_square_step_body(p, q, lag)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn mean_square_step_avx2(p: &[f64], q: &[f64], lag: usize) -> f64 {
+    mean_square_step_body(p, q, lag)
+}
+
+#[inline(always)]
+fn mean_square_step_body(p: &[f64], q: &[f64], lag: usize) -> f64 {
     let span = p.len() - lag;
     let (pa, pb) = (&p[..span], &p[lag..]);
     let (qa, qb) = (&q[..span], &q[lag..]);
     let mut acc = [0.0f64; 8];
     let chunks = span / 8;
-    for c in 0..chunks {
-        let o = c * 8;
+    for (((a, b), c), d) in pa
+        .chunks_exact(8)
+        .zip(pb.chunks_exact(8))
+        .zip(qa.chunks_exact(8))
+        .zip(qb.chunks_exact(8))
+    {
         for l in 0..8 {
-            let dp = pb[o + l] - pa[o + l];
-            let dq = qb[o + l] - qa[o + l];
+            let dp = b[l] - a[l];
+            let dq = d[l] - c[l];
             acc[l] += dp * dp + dq * dq;
         }
     }
-    let mut total: f64 = acc.iter().sum();
+    let mut total =
+        ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7]));
     for j in chunks * 8..span {
         let dp = pb[j] - pa[j];
         let dq = qb[j] - qa[j];
