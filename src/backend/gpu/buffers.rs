@@ -1,0 +1,486 @@
+//! Host-side layouts of the shader's buffers (packed value by value, so one generic code path
+//! serves f32 and f64 and every lane count) and the device buffers of one batch, with the
+//! staging buffer that brings the compact results back.
+//!
+//! With `L` trajectories per invocation, invocation `g` owns slots `g L .. g L + L`, and every
+//! per-trajectory record is lane-interleaved: element `r` of slot `g L + l` sits at scalar
+//! index `(g R + r) L + l`, where `R` is the record length (`Trajectory` 9, `State` 6,
+//! Poincaré `2 K`, series `ssp * series_periods`). With `L = 1` that is the plain
+//! trajectory-major layout. Slots are the batch's trajectories sorted by stiffness state (so
+//! that whole workgroups share one table), padded to a multiple of `L` with copies of the last.
+
+use super::context::GpuContext;
+use crate::dynamics::rk4::StepParams;
+use crate::dynamics::{forcing_nodes, EnsembleProblem, TrajectoryParams};
+use crate::error::{Error, Result};
+
+/// A shader scalar: `f32` or `f64`.
+pub trait Scalar: bytemuck::Pod {
+    /// Bytes per value.
+    const SIZE: usize;
+    /// Round an f64 to this type (round to nearest).
+    fn from_f64(v: f64) -> Self;
+    /// Widen to f64 (exact).
+    fn to_f64(self) -> f64;
+}
+
+impl Scalar for f32 {
+    const SIZE: usize = 4;
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+impl Scalar for f64 {
+    const SIZE: usize = 8;
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+}
+
+/// Scalars in one `Trajectory` record.
+pub const TRAJECTORY_FIELDS: usize = 9;
+
+/// Scalars in one `State` record (`x, v, dx, dv, log_sum, status`).
+pub const STATE_FIELDS: usize = 6;
+
+/// Bytes of the `Dispatch` uniform (12 u32 and one scalar, padded).
+pub const DISPATCH_BYTES: usize = 64;
+
+/// Workgroup-table entry of a workgroup whose lanes use different stiffness tables.
+pub const MIXED: u32 = u32::MAX;
+
+/// Per-trajectory constants in the order of the shader's `Trajectory` record: `load`,
+/// `-(2 xi)`, `f_h w^2`, `b`, `h`, `h/2`, `h/6`, `x0`, `v0` — the f64 values of
+/// [`StepParams::from_trajectory`] (THE step constants), rounded once to the shader's type.
+pub fn trajectory_constants(p: &TrajectoryParams, steps_per_period: u32) -> [f64; 9] {
+    let c = StepParams::<f64>::from_trajectory(p, steps_per_period);
+    [
+        c.load,
+        c.neg_two_xi,
+        c.fh_w2,
+        c.backlash,
+        c.h,
+        c.h_half,
+        c.h_sixth,
+        p.x0,
+        p.v0,
+    ]
+}
+
+fn push<T: Scalar>(out: &mut Vec<u8>, v: f64) {
+    out.extend_from_slice(bytemuck::bytes_of(&T::from_f64(v)));
+}
+
+/// The slot order of a batch: indices into `params` sorted by stiffness state (stable), padded
+/// to a multiple of `lanes` by repeating the last.
+pub fn slot_order(params: &[TrajectoryParams], lanes: u32) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..params.len()).collect();
+    order.sort_by_key(|&i| params[i].stiffness_index);
+    if let Some(&last) = order.last() {
+        while order.len() % lanes as usize != 0 {
+            order.push(last);
+        }
+    }
+    order
+}
+
+/// The lane-interleaved `Trajectory` records of the slots `order`.
+pub fn pack_trajectories<T: Scalar>(
+    params: &[TrajectoryParams],
+    order: &[usize],
+    lanes: u32,
+    steps_per_period: u32,
+) -> Vec<u8> {
+    let l = lanes as usize;
+    let consts: Vec<[f64; TRAJECTORY_FIELDS]> = order
+        .iter()
+        .map(|&i| trajectory_constants(&params[i], steps_per_period))
+        .collect();
+    let mut out = Vec::with_capacity(order.len() * TRAJECTORY_FIELDS * T::SIZE);
+    for group in consts.chunks(l) {
+        for f in 0..TRAJECTORY_FIELDS {
+            for c in group {
+                push::<T>(&mut out, c[f]);
+            }
+        }
+    }
+    out
+}
+
+/// Offset of each slot's stiffness table in the `kbar` buffer (`state * (2S + 1)`).
+pub fn table_offsets(
+    params: &[TrajectoryParams],
+    order: &[usize],
+    steps_per_period: u32,
+) -> Vec<u32> {
+    let nodes = 2 * steps_per_period + 1;
+    order
+        .iter()
+        .map(|&i| params[i].stiffness_index * nodes)
+        .collect()
+}
+
+/// Per workgroup of `workgroup_size * lanes` slots: the common table offset, or [`MIXED`].
+pub fn workgroup_tables(offsets: &[u32], workgroup_size: u32, lanes: u32) -> Vec<u32> {
+    offsets
+        .chunks((workgroup_size * lanes) as usize)
+        .map(|c| {
+            if c.iter().all(|&o| o == c[0]) {
+                c[0]
+            } else {
+                MIXED
+            }
+        })
+        .collect()
+}
+
+/// The stiffness tables of every wear state, `2S + 1` nodes each (node `2S` repeats node 0,
+/// so the shader never wraps an index).
+pub fn pack_stiffness<T: Scalar>(problem: &EnsembleProblem) -> Vec<u8> {
+    let mut out = Vec::new();
+    for s in &problem.stiffness {
+        for &k in s.kbar.iter().chain(std::iter::once(&s.kbar[0])) {
+            push::<T>(&mut out, k);
+        }
+    }
+    out
+}
+
+/// The forcing table `cos(2 pi j / (2S) + psi)`, `2S + 1` nodes.
+pub fn pack_forcing<T: Scalar>(problem: &EnsembleProblem) -> Vec<u8> {
+    let c = forcing_nodes(problem.settings.steps_per_period, problem.psi_rad);
+    let mut out = Vec::new();
+    for &v in c.iter().chain(std::iter::once(&c[0])) {
+        push::<T>(&mut out, v);
+    }
+    out
+}
+
+/// The fields of the `Dispatch` uniform.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DispatchUniform {
+    /// First global period integrated by this dispatch.
+    pub period_begin: u32,
+    /// One past the last.
+    pub period_end: u32,
+    /// Transient periods (no Lyapunov sum before).
+    pub transient: u32,
+    /// First recorded Poincaré period (`periods - poincare_points`).
+    pub poincare_first: u32,
+    /// Poincaré points per trajectory.
+    pub poincare_points: u32,
+    /// First period of the series.
+    pub series_first: u32,
+    /// Series samples per period (0: none).
+    pub series_ssp: u32,
+    /// Steps between series samples (`S` when no series).
+    pub series_stride: u32,
+    /// `S`.
+    pub steps: u32,
+    /// Invocations with work (`slots / lanes`).
+    pub groups: u32,
+    /// Series samples per trajectory.
+    pub series_len: u32,
+    /// 1 on a batch's first dispatch (start from the initial state).
+    pub init: u32,
+    /// Divergence bound on `|x|`, `|v|`.
+    pub bound: f64,
+}
+
+impl DispatchUniform {
+    /// The 64 bytes the shader reads.
+    pub fn pack<T: Scalar>(&self) -> Vec<u8> {
+        let mut out = Vec::with_capacity(DISPATCH_BYTES);
+        for u in [
+            self.period_begin,
+            self.period_end,
+            self.transient,
+            self.poincare_first,
+            self.poincare_points,
+            self.series_first,
+            self.series_ssp,
+            self.series_stride,
+            self.steps,
+            self.groups,
+            self.series_len,
+            self.init,
+        ] {
+            out.extend_from_slice(&u.to_le_bytes());
+        }
+        push::<T>(&mut out, self.bound);
+        out.resize(DISPATCH_BYTES, 0);
+        out
+    }
+}
+
+/// Bytes per trajectory slot in each per-trajectory buffer, for batch sizing.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct PerTrajectoryBytes {
+    /// `Trajectory` record.
+    pub params: u64,
+    /// `State` record.
+    pub state: u64,
+    /// Poincaré points.
+    pub poincare: u64,
+    /// Series.
+    pub series: u64,
+    /// Table offset (and a share of the workgroup table).
+    pub tables: u64,
+}
+
+impl PerTrajectoryBytes {
+    /// For `problem` in scalar `T`.
+    pub fn of<T: Scalar>(problem: &EnsembleProblem) -> Self {
+        let s = &problem.settings;
+        let t = T::SIZE as u64;
+        PerTrajectoryBytes {
+            params: TRAJECTORY_FIELDS as u64 * t,
+            state: STATE_FIELDS as u64 * t,
+            poincare: s.poincare_points as u64 * 2 * t,
+            series: s.series_len() as u64 * t,
+            tables: 8,
+        }
+    }
+
+    /// What comes back per trajectory (state, Poincaré points, series).
+    pub fn readback(&self) -> u64 {
+        self.state + self.poincare + self.series
+    }
+
+    /// Everything on the device per trajectory, staging included.
+    pub fn device_total(&self) -> u64 {
+        self.params + self.tables + 2 * self.readback()
+    }
+}
+
+/// Device memory one batch may use, bytes (inputs, outputs and staging together).
+pub const BATCH_MEMORY_BYTES: u64 = 1 << 30;
+
+/// The largest batch (trajectory slots, a multiple of `lanes`) the adapter's limits allow:
+/// every binding within `max_storage_buffer_binding_size`, every buffer within
+/// `max_buffer_size`, at most [`BATCH_MEMORY_BYTES`] in all, and at most
+/// `max_compute_workgroups_per_dimension` workgroups.
+pub fn max_batch(
+    limits: &wgpu::Limits,
+    per: PerTrajectoryBytes,
+    workgroup_size: u32,
+    lanes: u32,
+) -> u64 {
+    let binding = limits
+        .max_storage_buffer_binding_size
+        .min(limits.max_buffer_size);
+    let mut n =
+        limits.max_compute_workgroups_per_dimension as u64 * workgroup_size as u64 * lanes as u64;
+    for b in [per.params, per.state, per.poincare, per.series, per.tables] {
+        if let Some(m) = binding.checked_div(b) {
+            n = n.min(m);
+        }
+    }
+    n = n.min(limits.max_buffer_size / per.readback().max(1));
+    n = n.min(BATCH_MEMORY_BYTES / per.device_total().max(1));
+    n = n.min(u32::MAX as u64);
+    n / lanes as u64 * lanes as u64
+}
+
+/// Device buffers for batches of up to `capacity` trajectories, reused batch after batch.
+pub struct BatchBuffers {
+    /// Trajectories this set was sized for.
+    pub capacity: u64,
+    /// Per-trajectory byte counts.
+    pub per: PerTrajectoryBytes,
+    /// The `Dispatch` uniform.
+    pub uniform: wgpu::Buffer,
+    /// `Trajectory` records.
+    pub params: wgpu::Buffer,
+    /// Stiffness tables.
+    pub kbar: wgpu::Buffer,
+    /// Forcing table.
+    pub forcing: wgpu::Buffer,
+    /// `State` records.
+    pub state: wgpu::Buffer,
+    /// Poincaré points.
+    pub poincare: wgpu::Buffer,
+    /// Series.
+    pub series: wgpu::Buffer,
+    /// Table offset per slot.
+    pub tables: wgpu::Buffer,
+    /// Common table offset per workgroup, or [`MIXED`].
+    pub workgroup_tables: wgpu::Buffer,
+    /// Mappable copy of state, Poincaré points and series (in that order).
+    pub staging: wgpu::Buffer,
+}
+
+fn storage_buffer(
+    ctx: &GpuContext,
+    label: &str,
+    bytes: u64,
+    extra: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    ctx.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        // Bindings may not be empty and must hold one element of the widest type (a `State` of
+        // vec4<f64> is 192 bytes): an unused output still gets a small buffer.
+        size: bytes.max(256).next_multiple_of(4),
+        usage: wgpu::BufferUsages::STORAGE | extra,
+        mapped_at_creation: false,
+    })
+}
+
+impl BatchBuffers {
+    /// Allocate for `capacity` trajectory slots in workgroups of `group_slots` slots, and
+    /// upload the node tables.
+    pub fn new<T: Scalar>(
+        ctx: &GpuContext,
+        problem: &EnsembleProblem,
+        capacity: u64,
+        group_slots: u64,
+    ) -> Result<Self> {
+        let per = PerTrajectoryBytes::of::<T>(problem);
+        let kbar = pack_stiffness::<T>(problem);
+        let forcing = pack_forcing::<T>(problem);
+        let binding = ctx.limits.max_storage_buffer_binding_size;
+        if kbar.len() as u64 > binding {
+            return Err(Error::invalid(
+                "stiffness states",
+                problem.stiffness.len(),
+                format!(
+                    "at most {} at S = {} on {} (storage binding limit {} bytes)",
+                    binding / (kbar.len() as u64 / problem.stiffness.len() as u64),
+                    problem.settings.steps_per_period,
+                    ctx.adapter.name,
+                    binding
+                ),
+            ));
+        }
+        let copy = wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::COPY_SRC;
+        ctx.scoped("allocating batch buffers", || {
+            let uniform = ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("gearwear dispatch"),
+                size: DISPATCH_BYTES as u64,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            let kbar_buf = storage_buffer(ctx, "gearwear kbar", kbar.len() as u64, copy);
+            ctx.queue.write_buffer(&kbar_buf, 0, &kbar);
+            let forcing_buf = storage_buffer(ctx, "gearwear forcing", forcing.len() as u64, copy);
+            ctx.queue.write_buffer(&forcing_buf, 0, &forcing);
+            BatchBuffers {
+                capacity,
+                per,
+                uniform,
+                params: storage_buffer(ctx, "gearwear params", capacity * per.params, copy),
+                kbar: kbar_buf,
+                forcing: forcing_buf,
+                state: storage_buffer(ctx, "gearwear state", capacity * per.state, copy),
+                poincare: storage_buffer(ctx, "gearwear poincare", capacity * per.poincare, copy),
+                series: storage_buffer(ctx, "gearwear series", capacity * per.series, copy),
+                tables: storage_buffer(ctx, "gearwear tables", capacity * 4, copy),
+                workgroup_tables: storage_buffer(
+                    ctx,
+                    "gearwear workgroup tables",
+                    capacity.div_ceil(group_slots) * 4,
+                    copy,
+                ),
+                staging: ctx.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("gearwear staging"),
+                    size: (capacity * per.readback()).max(16).next_multiple_of(4),
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                }),
+            }
+        })
+    }
+
+    /// The bind group of `layout` over these buffers.
+    pub fn bind_group(&self, ctx: &GpuContext, layout: &wgpu::BindGroupLayout) -> wgpu::BindGroup {
+        let entries: Vec<wgpu::BindGroupEntry> = [
+            &self.uniform,
+            &self.params,
+            &self.kbar,
+            &self.forcing,
+            &self.state,
+            &self.poincare,
+            &self.series,
+            &self.tables,
+            &self.workgroup_tables,
+        ]
+        .iter()
+        .enumerate()
+        .map(|(i, b)| wgpu::BindGroupEntry {
+            binding: i as u32,
+            resource: b.as_entire_binding(),
+        })
+        .collect();
+        ctx.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("gearwear ensemble"),
+            layout,
+            entries: &entries,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dispatch_uniform_layout() {
+        let u = DispatchUniform {
+            period_begin: 1,
+            period_end: 2,
+            transient: 0,
+            poincare_first: 0,
+            poincare_points: 0,
+            series_first: 0,
+            series_ssp: 0,
+            series_stride: 8,
+            steps: 8,
+            groups: 1,
+            series_len: 0,
+            init: 1,
+            bound: 1e6,
+        };
+        let b = u.pack::<f64>();
+        assert_eq!(b.len(), DISPATCH_BYTES);
+        assert_eq!(f64::from_le_bytes(b[48..56].try_into().unwrap()), 1e6);
+        assert_eq!(u32::from_le_bytes(b[36..40].try_into().unwrap()), 1);
+    }
+
+    #[test]
+    fn constants_are_the_rk4_step_constants() {
+        let p = TrajectoryParams::study_light_load();
+        let c = trajectory_constants(&p, 128);
+        let r = StepParams::<f64>::from_trajectory(&p, 128);
+        assert_eq!(c[1], -0.1);
+        assert_eq!(c[4], r.h);
+        assert_eq!(c[5], r.h_half);
+        assert_eq!(c[6], r.h_sixth);
+    }
+
+    #[test]
+    fn slots_are_sorted_by_state_padded_and_interleaved() {
+        let mk = |load: f64, s: u32| TrajectoryParams {
+            load,
+            stiffness_index: s,
+            ..TrajectoryParams::study_light_load()
+        };
+        let params = [mk(0.01, 1), mk(0.02, 0), mk(0.03, 1)];
+        let order = slot_order(&params, 4);
+        assert_eq!(order, vec![1, 0, 2, 2]);
+        let packed = pack_trajectories::<f32>(&params, &order, 4, 8);
+        assert_eq!(packed.len(), 4 * TRAJECTORY_FIELDS * 4);
+        let loads: Vec<f32> = bytemuck::pod_collect_to_vec(&packed[..16]);
+        assert_eq!(loads, vec![0.02, 0.01, 0.03, 0.03]);
+        let offsets = table_offsets(&params, &order, 8);
+        assert_eq!(offsets, vec![0, 17, 17, 17]);
+        assert_eq!(workgroup_tables(&offsets, 1, 2), vec![MIXED, 17]);
+        assert_eq!(workgroup_tables(&offsets[1..], 1, 4), vec![17]);
+    }
+}
