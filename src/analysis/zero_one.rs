@@ -24,8 +24,11 @@
 //! inside chaotic bands chaotic. Measured on a 4-band attractor with `lambda = +0.08` per
 //! period: `K` = 0.07 on the raw section, 0.98 with the bands removed.
 
-/// Values of `c` over which the median is taken (GM 2009 use 100 random values; 24
-/// low-discrepancy ones give the same median to about 0.02 at a quarter of the cost).
+/// Values of `c` over which the median is taken. GM 2009 use 100 random values. Measured on
+/// 120 trajectories of the gear model (sinusoidal stiffness, w_h 0.3-2.25, 500 section
+/// points): 24 low-discrepancy values with [`MAX_LAGS`] = 20 lags give `K` within 0.05 of the
+/// 100-value, all-lag result for most trajectories and within 0.22 at worst (regular orbits
+/// read slightly higher), at an eighth of the cost; chaotic ones stay above 0.9.
 pub const C_VALUES: usize = 24;
 
 /// Most lags `n` at which `M_c(n)` is evaluated: all of `1..=n_cut` when `n_cut` is smaller,
