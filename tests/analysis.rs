@@ -144,3 +144,33 @@ fn spectrum_of_two_tones() {
     assert!(s.broadband_fraction(4) < 1e-12);
     assert!((s.frequency_ratio.last().unwrap() - 8.0).abs() < 1e-12);
 }
+
+#[test]
+fn f32_results_get_the_same_classes() {
+    // The GPU ensembles run in f32: the classifier's f32 return tolerance (1e-4) must still
+    // see the period of a periodic orbit through f32 round-off, and chaos must stay chaos.
+    let mut lin = linear_problem();
+    lin.settings.precision = Precision::F32;
+    let c = classify(&solve(&lin), 0, &lin);
+    assert_eq!(c.label(), "periodic-1", "{}", c.reason);
+    let mut ch = chaotic_problem(128);
+    ch.settings.precision = Precision::F32;
+    let c = classify(&solve(&ch), 0, &ch);
+    assert_eq!(c.regime, Regime::Chaotic, "{}", c.reason);
+    // A periodic orbit of the backlash model (sinusoidal stiffness, F_m = 0.08, w_h = 0.5):
+    // the same label in f64 and f32.
+    let labels: Vec<String> = [Precision::F64, Precision::F32]
+        .into_iter()
+        .map(|precision| {
+            let mut p = chaotic_problem(128);
+            p.settings.precision = precision;
+            p.trajectories[0].load = 0.08;
+            p.trajectories[0].fh = 0.1;
+            p.trajectories[0].omega = 0.5;
+            let c = classify(&solve(&p), 0, &p);
+            assert_eq!(c.regime, Regime::Periodic, "{precision}: {}", c.reason);
+            c.label()
+        })
+        .collect();
+    assert_eq!(labels[0], labels[1]);
+}
