@@ -1088,31 +1088,39 @@ fn findings(
         .iter()
         .find(|r| r.cycles == 1e7)
         .is_some_and(|r| r.difference_points.abs() < 0.05);
-    f.push(if ratio > 3.0 {
-        format!(
-            "Table 2 does not agree in magnitude: our largest depth at the tabulated angles after \
-             1e6 cycles is {t2max:.3} µm (largest anywhere: driving {:.3}, driven {:.3} µm), the \
-             study lists 17.5-70.1 µm, {ratio:.0}x more. {}The shape agrees: zero wear at the \
-             pitch point (pressure angle {:.3} rad on both gears), growing toward tip and root; \
-             the study's minimum sits near 0.25 rad.",
-            t2.max_depth_um[0],
-            t2.max_depth_um[1],
-            if calibrated {
-                "With the wear coefficient calibrated to the study's own Table 3 (1.26 % at 1e7 \
-                 cycles), depths of tens of µm after 1e6 cycles do not occur: the study's Tables 2 \
-                 and 3 are not consistent with one wear coefficient. "
-            } else {
-                ""
-            },
-            t2.pitch_pressure_angle_rad[0],
-        )
-    } else {
-        format!(
-            "Table 2: our depths after 1e6 cycles reach {t2max:.3} µm at the tabulated angles \
-             against the study's 17.5-70.1 µm; zero wear at the pitch point ({:.3} rad).",
-            t2.pitch_pressure_angle_rad[0]
-        )
-    });
+    let ratios: Vec<f64> = t2
+        .rows
+        .iter()
+        .flat_map(|r| {
+            [
+                r.driving_um.map(|v| r.study_driving_um / v),
+                r.driven_um.map(|v| r.study_driven_um / v),
+            ]
+        })
+        .flatten()
+        .filter(|v| v.is_finite())
+        .collect();
+    let (rlo, rhi) = ratios
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
+    f.push(format!(
+        "Table 2 (wear depth after 1e6 cycles) agrees in order of magnitude, not in shape: ours \
+         reaches {t2max:.1} µm at the tabulated angles (largest anywhere: driving {:.1}, driven \
+         {:.1} µm) against the study's 17.5-70.1 µm; study/ours ranges {rlo:.1}-{rhi:.1} over \
+         the tabulated angles. Our wear is exactly zero at the pitch point ({:.3} rad, pure \
+         rolling) and grows toward both ends of each flank, fastest toward the root of the \
+         flank (low pressure angle on the driving gear); the study's minimum sits near 0.25 rad \
+         and its profile is nearly symmetric.{}",
+        t2.max_depth_um[0],
+        t2.max_depth_um[1],
+        t2.pitch_pressure_angle_rad[0],
+        if ratio > 3.0 && calibrated {
+            " With the wear coefficient calibrated to the study's own Table 3, its Table 2 \
+             depths are not reproduced: the two tables are not consistent with one coefficient."
+        } else {
+            ""
+        }
+    ));
     let worst3 = t3
         .iter()
         .filter(|r| r.study_percent > 0.0)
@@ -1246,15 +1254,36 @@ fn findings(
             .iter()
             .find(|c| c.0 == Regime::Chaotic)
             .map_or(0, |c| c.1);
+        let labels: Vec<String> = {
+            let mut v: Vec<String> = b.points.iter().map(|p| p.class.clone()).collect();
+            v.dedup();
+            v
+        };
+        let top = b
+            .points
+            .iter()
+            .filter(|p| p.lyapunov_per_period.is_some())
+            .max_by(|x, y| {
+                x.lyapunov_per_period
+                    .unwrap_or(f64::NEG_INFINITY)
+                    .total_cmp(&y.lyapunov_per_period.unwrap_or(f64::NEG_INFINITY))
+            });
         f.push(format!(
-            "Wear sweep, F_m = {}: {} values from 0 to 1e7 cycles (stiffness mean falls by only \
-             {:.2} %): {} label changes; {} chaotic; largest exponent {} per period.",
+            "Wear sweep, F_m = {}: {} values from 0 to 1e7 cycles (the stiffness mean falls by \
+             {:.2} % in all): {} along the sweep, {} label changes, {} chaotic; the largest \
+             exponent is {} per period{}.",
             b.load,
             b.points.len(),
             red,
+            labels.join(" -> "),
             b.label_changes,
             chaotic,
-            opt(b.max_lyapunov_per_period, 4)
+            opt(b.max_lyapunov_per_period, 4),
+            top.map_or(String::new(), |p| format!(
+                " at N = {:.3e} cycles (closest to a bifurcation; unworn {})",
+                p.value,
+                opt(b.points.first().and_then(|q| q.lyapunov_per_period), 4)
+            ))
         ));
     }
     f.push(format!(
