@@ -11,7 +11,7 @@
 // before compiling (`backend::gpu::pipeline::shader_source`):
 // - `T`, the scalar type (f32 or f64) and `FUSED` (madd fused in f64 only);
 // - `LANES` trajectories per invocation and the vector aliases `V` (LANES x T), `VU`, `VF`,
-//   `VI`, `VB`, plus `kload`, the per-lane gather from the stiffness table. With LANES = 1 the
+//   `VI`, `VB`, plus `load_nodes`, the per-lane gather from the node table. With LANES = 1 the
 //   aliases are scalars: one invocation per trajectory (what real GPUs get). On a CPU adapter
 //   (lavapipe) each invocation is one SIMD lane and one RK4 step is a long dependency chain,
 //   so LANES = 2 or 4 gives the core independent chains to overlap;
@@ -79,18 +79,20 @@ const MIXED: u32 = 0xffffffffu;
 
 @group(0) @binding(0) var<uniform> d: Dispatch;
 @group(0) @binding(1) var<storage, read> traj: array<Trajectory>;
-// kbar at the 2S + 1 nodes (node 2S repeats node 0) of every stiffness state, state-major.
-@group(0) @binding(2) var<storage, read> kbar: array<T>;
-// cos(2 pi j / (2S) + psi) at the same 2S + 1 nodes.
-@group(0) @binding(3) var<storage, read> forcing: array<T>;
-@group(0) @binding(4) var<storage, read_write> state: array<State>;
-@group(0) @binding(5) var<storage, read_write> poincare: array<V>;
-@group(0) @binding(6) var<storage, read_write> series: array<V>;
-// Offset of each lane's stiffness table in `kbar`.
-@group(0) @binding(7) var<storage, read> tables: array<VU>;
+// What step m of a period reads, one vec4 per step and stiffness state (state-major):
+// (kbar, kbar, cos, cos) at nodes 2m+1 and 2m+2, node 2S being node 0; the cosine is the
+// forcing phase cos(2 pi j / (2S) + psi). Node 2m comes from the previous step (carried), so
+// one load per step serves the whole RK4 step: on a CPU adapter the loads, not the
+// arithmetic, were the bottleneck.
+@group(0) @binding(2) var<storage, read> nodes: array<vec4<T>>;
+@group(0) @binding(3) var<storage, read_write> state: array<State>;
+@group(0) @binding(4) var<storage, read_write> poincare: array<V>;
+@group(0) @binding(5) var<storage, read_write> series: array<V>;
+// Offset of each lane's node table in `nodes` (state * S).
+@group(0) @binding(6) var<storage, read> tables: array<VU>;
 // Per workgroup: the table offset when every lane of the workgroup shares it, else MIXED.
 // With one table the loads are uniform across the SIMD lanes (no gather).
-@group(0) @binding(8) var<storage, read> workgroup_table: array<u32>;
+@group(0) @binding(7) var<storage, read> workgroup_table: array<u32>;
 
 fn madd(a: V, b: V, c: V) -> V {
     if (FUSED) {
@@ -99,9 +101,28 @@ fn madd(a: V, b: V, c: V) -> V {
     return a * b + c;
 }
 
-// The per-lane gather kbar[base + j] (generated for LANES by the host).
-fn kload(base: VU, j: u32) -> V {
-    return kbar[base + j]; // GEARWEAR-SUBST kload
+// 2 s + t as (s + s) + t (as `rk4::twice_plus`; exact doubling, one rounding).
+fn twice_plus(s: V, t: V) -> V {
+    return (s + s) + t;
+}
+
+// kbar and cos at nodes 2m+1 (k1, c1) and 2m+2 (k2, c2), one value per lane.
+struct StepNodes {
+    k1: V,
+    k2: V,
+    c1: V,
+    c2: V,
+}
+
+// The per-lane gather of nodes[base + m] (generated for LANES by the host).
+fn load_nodes(base: VU, m: u32) -> StepNodes {
+    let n = nodes[base + m]; return StepNodes(n.x, n.y, n.z, n.w); // GEARWEAR-SUBST load_nodes
+}
+
+// The same node for every lane (a workgroup on one stiffness state: one address, no gather).
+fn shared_nodes(uni: u32, m: u32) -> StepNodes {
+    let n = nodes[uni + m];
+    return StepNodes(V(n.x), V(n.y), V(n.z), V(n.w));
 }
 
 // The backlash (dead zone) f(x) = x - min(max(x, -b), b), as `rk4::dead_zone`; selects, not
@@ -162,7 +183,7 @@ fn ln_t(n: V) -> V {
 }
 
 // Integrate invocation `g` from `d.period_begin` to `d.period_end`. `shared_table` selects
-// the stiffness loads: with `true` every lane reads `kbar[uni + j]` (one address for the whole
+// the node loads: with `true` every lane reads `nodes[uni + m]` (one address for the whole
 // workgroup), with `false` each lane gathers from its own table `base`. The two calls below
 // pass a constant, so the compiler builds two specialised loops.
 fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
@@ -200,13 +221,15 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
         let in_series = d.series_ssp != 0u && period >= d.series_first;
         let stride = select(s_steps, d.series_stride, in_series);
         let series_base = g * d.series_len + (period - d.series_first) * d.series_ssp;
-        var k0: V;
+        // Node 0 = node 2S, the second node of the period's last step.
+        var last: StepNodes;
         if (shared_table) {
-            k0 = V(kbar[uni]);
+            last = shared_nodes(uni, s_steps - 1u);
         } else {
-            k0 = kload(base, 0u);
+            last = load_nodes(base, s_steps - 1u);
         }
-        var g0 = madd(p.fh_w2, V(forcing[0]), p.load);
+        var k0 = last.k2;
+        var g0 = madd(p.fh_w2, last.c2, p.load);
         var sample = 0u;
         for (var block = 0u; block < s_steps; block = block + stride) {
             if (in_series) {
@@ -214,18 +237,16 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
                 sample = sample + 1u;
             }
             for (var m = block; m < block + stride; m = m + 1u) {
-                let j = 2u * m;
-                var k1: V;
-                var k2: V;
+                var nd: StepNodes;
                 if (shared_table) {
-                    k1 = V(kbar[uni + j + 1u]);
-                    k2 = V(kbar[uni + j + 2u]);
+                    nd = shared_nodes(uni, m);
                 } else {
-                    k1 = kload(base, j + 1u);
-                    k2 = kload(base, j + 2u);
+                    nd = load_nodes(base, m);
                 }
-                let g1 = madd(p.fh_w2, V(forcing[j + 1u]), p.load);
-                let g2 = madd(p.fh_w2, V(forcing[j + 2u]), p.load);
+                let k1 = nd.k1;
+                let k2 = nd.k2;
+                let g1 = madd(p.fh_w2, nd.c1, p.load);
+                let g2 = madd(p.fh_w2, nd.c2, p.load);
 
                 // Stage 1 at (x, v), node 2m.
                 let f1 = dead_zone(x, b);
@@ -256,14 +277,14 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
                     let dx4 = madd(h, dv3, dx);
                     let dv4 = madd(h, da3, dv);
                     let da4 = tangent_accel(f4, dx4, dv4, k2, nc2);
-                    let sdx = madd(V(2.0), dv2 + dv3, dv) + dv4;
-                    let sdv = madd(V(2.0), da2 + da3, da1) + da4;
+                    let sdx = twice_plus(dv2 + dv3, dv) + dv4;
+                    let sdv = twice_plus(da2 + da3, da1) + da4;
                     dx = madd(h6, sdx, dx);
                     dv = madd(h6, sdv, dv);
                 }
 
-                let sx = madd(V(2.0), v2 + v3, v) + v4;
-                let sv = madd(V(2.0), a2 + a3, a1) + a4;
+                let sx = twice_plus(v2 + v3, v) + v4;
+                let sv = twice_plus(a2 + a3, a1) + a4;
                 x = madd(h6, sx, x);
                 v = madd(h6, sv, v);
                 k0 = k2;

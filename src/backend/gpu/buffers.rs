@@ -114,16 +114,15 @@ pub fn pack_trajectories<T: Scalar>(
     out
 }
 
-/// Offset of each slot's stiffness table in the `kbar` buffer (`state * (2S + 1)`).
+/// Offset of each slot's node table in the `nodes` buffer (`state * S`, in vec4 records).
 pub fn table_offsets(
     params: &[TrajectoryParams],
     order: &[usize],
     steps_per_period: u32,
 ) -> Vec<u32> {
-    let nodes = 2 * steps_per_period + 1;
     order
         .iter()
-        .map(|&i| params[i].stiffness_index * nodes)
+        .map(|&i| params[i].stiffness_index * steps_per_period)
         .collect()
 }
 
@@ -141,24 +140,21 @@ pub fn workgroup_tables(offsets: &[u32], workgroup_size: u32, lanes: u32) -> Vec
         .collect()
 }
 
-/// The stiffness tables of every wear state, `2S + 1` nodes each (node `2S` repeats node 0,
-/// so the shader never wraps an index).
-pub fn pack_stiffness<T: Scalar>(problem: &EnsembleProblem) -> Vec<u8> {
-    let mut out = Vec::new();
-    for s in &problem.stiffness {
-        for &k in s.kbar.iter().chain(std::iter::once(&s.kbar[0])) {
-            push::<T>(&mut out, k);
-        }
-    }
-    out
-}
-
-/// The forcing table `cos(2 pi j / (2S) + psi)`, `2S + 1` nodes.
-pub fn pack_forcing<T: Scalar>(problem: &EnsembleProblem) -> Vec<u8> {
+/// The node table of every wear state: for step `m` of a period one vec4
+/// `(kbar[2m+1], kbar[2m+2], cos[2m+1], cos[2m+2])`, node `2S` being node 0, state-major
+/// (`S` records per state). `cos[j] = cos(2 pi j / (2S) + psi)` (the forcing phase).
+pub fn pack_nodes<T: Scalar>(problem: &EnsembleProblem) -> Vec<u8> {
+    let steps = problem.settings.steps_per_period as usize;
     let c = forcing_nodes(problem.settings.steps_per_period, problem.psi_rad);
-    let mut out = Vec::new();
-    for &v in c.iter().chain(std::iter::once(&c[0])) {
-        push::<T>(&mut out, v);
+    let n = 2 * steps;
+    let mut out = Vec::with_capacity(problem.stiffness.len() * steps * 4 * T::SIZE);
+    for s in &problem.stiffness {
+        for m in 0..steps {
+            let (j1, j2) = (2 * m + 1, (2 * m + 2) % n);
+            for v in [s.kbar[j1], s.kbar[j2], c[j1], c[j2]] {
+                push::<T>(&mut out, v);
+            }
+        }
     }
     out
 }
@@ -299,10 +295,8 @@ pub struct BatchBuffers {
     pub uniform: wgpu::Buffer,
     /// `Trajectory` records.
     pub params: wgpu::Buffer,
-    /// Stiffness tables.
-    pub kbar: wgpu::Buffer,
-    /// Forcing table.
-    pub forcing: wgpu::Buffer,
+    /// Node tables (stiffness and forcing per step).
+    pub nodes: wgpu::Buffer,
     /// `State` records.
     pub state: wgpu::Buffer,
     /// Poincaré points.
@@ -343,16 +337,15 @@ impl BatchBuffers {
         group_slots: u64,
     ) -> Result<Self> {
         let per = PerTrajectoryBytes::of::<T>(problem);
-        let kbar = pack_stiffness::<T>(problem);
-        let forcing = pack_forcing::<T>(problem);
+        let nodes = pack_nodes::<T>(problem);
         let binding = ctx.limits.max_storage_buffer_binding_size;
-        if kbar.len() as u64 > binding {
+        if nodes.len() as u64 > binding {
             return Err(Error::invalid(
                 "stiffness states",
                 problem.stiffness.len(),
                 format!(
                     "at most {} at S = {} on {} (storage binding limit {} bytes)",
-                    binding / (kbar.len() as u64 / problem.stiffness.len() as u64),
+                    binding / (nodes.len() as u64 / problem.stiffness.len() as u64),
                     problem.settings.steps_per_period,
                     ctx.adapter.name,
                     binding
@@ -367,17 +360,14 @@ impl BatchBuffers {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let kbar_buf = storage_buffer(ctx, "gearwear kbar", kbar.len() as u64, copy);
-            ctx.queue.write_buffer(&kbar_buf, 0, &kbar);
-            let forcing_buf = storage_buffer(ctx, "gearwear forcing", forcing.len() as u64, copy);
-            ctx.queue.write_buffer(&forcing_buf, 0, &forcing);
+            let nodes_buf = storage_buffer(ctx, "gearwear nodes", nodes.len() as u64, copy);
+            ctx.queue.write_buffer(&nodes_buf, 0, &nodes);
             BatchBuffers {
                 capacity,
                 per,
                 uniform,
                 params: storage_buffer(ctx, "gearwear params", capacity * per.params, copy),
-                kbar: kbar_buf,
-                forcing: forcing_buf,
+                nodes: nodes_buf,
                 state: storage_buffer(ctx, "gearwear state", capacity * per.state, copy),
                 poincare: storage_buffer(ctx, "gearwear poincare", capacity * per.poincare, copy),
                 series: storage_buffer(ctx, "gearwear series", capacity * per.series, copy),
@@ -403,8 +393,7 @@ impl BatchBuffers {
         let entries: Vec<wgpu::BindGroupEntry> = [
             &self.uniform,
             &self.params,
-            &self.kbar,
-            &self.forcing,
+            &self.nodes,
             &self.state,
             &self.poincare,
             &self.series,
@@ -479,8 +468,8 @@ mod tests {
         let loads: Vec<f32> = bytemuck::pod_collect_to_vec(&packed[..16]);
         assert_eq!(loads, vec![0.02, 0.01, 0.03, 0.03]);
         let offsets = table_offsets(&params, &order, 8);
-        assert_eq!(offsets, vec![0, 17, 17, 17]);
-        assert_eq!(workgroup_tables(&offsets, 1, 2), vec![MIXED, 17]);
-        assert_eq!(workgroup_tables(&offsets[1..], 1, 4), vec![17]);
+        assert_eq!(offsets, vec![0, 8, 8, 8]);
+        assert_eq!(workgroup_tables(&offsets, 1, 2), vec![MIXED, 8]);
+        assert_eq!(workgroup_tables(&offsets[1..], 1, 4), vec![8]);
     }
 }

@@ -71,14 +71,26 @@ pub fn shader_source(variant: Variant) -> Result<String> {
             format!("vec{l}<{scalar}>")
         }
     };
-    let kload = match l {
-        1 => "return kbar[base + j];".to_string(),
+    let load_nodes = match l {
+        1 => "let n = nodes[base + m]; return StepNodes(n.x, n.y, n.z, n.w);".to_string(),
         _ => {
-            let parts: Vec<String> = ["x", "y", "z", "w"][..l as usize]
+            let lanes = &["x", "y", "z", "w"][..l as usize];
+            let loads: Vec<String> = lanes
                 .iter()
-                .map(|c| format!("kbar[base.{c} + j]"))
+                .map(|c| format!("let n{c} = nodes[base.{c} + m];"))
                 .collect();
-            format!("return V({});", parts.join(", "))
+            let field = |f: &str| {
+                let parts: Vec<String> = lanes.iter().map(|c| format!("n{c}.{f}")).collect();
+                format!("V({})", parts.join(", "))
+            };
+            format!(
+                "{} return StepNodes({}, {}, {}, {});",
+                loads.join(" "),
+                field("x"),
+                field("y"),
+                field("z"),
+                field("w")
+            )
         }
     };
     let lines: [(&str, String); 11] = [
@@ -104,7 +116,7 @@ pub fn shader_source(variant: Variant) -> Result<String> {
             "lyapunov",
             format!("const LYAP: bool = {};", variant.lyapunov),
         ),
-        ("kload", format!("    {kload}")),
+        ("load_nodes", format!("    {load_nodes}")),
     ];
     let mut out = String::with_capacity(ENSEMBLE_WGSL.len() + 256);
     let mut replaced = 0;
@@ -141,7 +153,7 @@ pub struct EnsemblePipeline {
     pub variant: Variant,
     /// The compute pipeline (entry point `main`).
     pub pipeline: wgpu::ComputePipeline,
-    /// Layout of bind group 0 (uniform, 5 read-only and 3 read-write storage buffers).
+    /// Layout of bind group 0 (uniform, 4 read-only and 3 read-write storage buffers).
     pub layout: wgpu::BindGroupLayout,
 }
 
@@ -193,12 +205,11 @@ impl EnsemblePipeline {
                         uniform,
                         storage(1, true),
                         storage(2, true),
-                        storage(3, true),
+                        storage(3, false),
                         storage(4, false),
                         storage(5, false),
-                        storage(6, false),
+                        storage(6, true),
                         storage(7, true),
-                        storage(8, true),
                     ],
                 });
             let pipeline_layout =
@@ -243,7 +254,10 @@ mod tests {
         assert!(s.contains("alias T = f64;"));
         assert!(s.contains("alias V = vec2<f64>;"));
         assert!(s.contains("alias VB = vec2<bool>;"));
-        assert!(s.contains("return V(kbar[base.x + j], kbar[base.y + j]);"));
+        assert!(s.contains(
+            "let nx = nodes[base.x + m]; let ny = nodes[base.y + m]; \
+             return StepNodes(V(nx.x, ny.x), V(nx.y, ny.y), V(nx.z, ny.z), V(nx.w, ny.w));"
+        ));
         assert!(s.contains("const WG: u32 = 128u;"));
         assert!(s.contains("const LYAP: bool = false;"));
         assert!(s.contains("const FUSED: bool = true;"));
@@ -251,7 +265,7 @@ mod tests {
         assert_eq!(s.lines().count(), ENSEMBLE_WGSL.lines().count());
         let one = shader_source(Variant { lanes: 1, ..v }).unwrap();
         assert!(one.contains("alias V = f64;"));
-        assert!(one.contains("return kbar[base + j];"));
+        assert!(one.contains("return StepNodes(n.x, n.y, n.z, n.w);"));
     }
 
     #[test]
