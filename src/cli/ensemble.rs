@@ -94,7 +94,7 @@ pub struct Args {
     /// GPU adapter name (substring).
     #[arg(long, value_name = "NAME")]
     pub adapter: Option<String>,
-    /// f32 or f64 (default: f64 with --backend cpu, else f32).
+    /// f32 or f64 (default: f32 on a GPU, f64 on the CPU).
     #[arg(long)]
     pub precision: Option<Precision>,
     /// Print summary.json on stdout.
@@ -165,7 +165,12 @@ fn resolve_config(g: &super::Global, need_gear: bool) -> anyhow::Result<Resolved
 }
 
 /// Build the spec from the flags.
-fn build_spec(a: &Args, r: &Resolved, stiffness: StiffnessSource) -> anyhow::Result<EnsembleSpec> {
+fn build_spec(
+    a: &Args,
+    r: &Resolved,
+    stiffness: StiffnessSource,
+    default_precision: Precision,
+) -> anyhow::Result<EnsembleSpec> {
     let d = &r.dynamics;
     let sweeps = a
         .sweep
@@ -222,10 +227,7 @@ fn build_spec(a: &Args, r: &Resolved, stiffness: StiffnessSource) -> anyhow::Res
         )
         .into());
     }
-    let precision = a.precision.unwrap_or(match a.backend {
-        BackendArg::Cpu => Precision::F64,
-        _ => Precision::F32,
-    });
+    let precision = a.precision.unwrap_or(default_precision);
     let mut dyn_cfg = d.clone();
     if let Some(p) = a.periods {
         dyn_cfg.periods = p;
@@ -295,8 +297,16 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
                 .ok_or_else(|| anyhow::anyhow!("no wear model for the configured gear pair"))?,
         ),
     };
-    let spec = build_spec(&a, &r, source)?;
-    let (backend, family, warning) = make_backend(&a, spec.settings.precision)?;
+    // Flags first (a bad flag fails before any adapter is opened), then the backend; without
+    // --precision a GPU integrates in f32 and the CPU in f64 (its reference precision).
+    build_spec(&a, &r, source.clone(), Precision::F64)?;
+    let (backend, family, warning) = make_backend(&a, a.precision.unwrap_or(Precision::F32))?;
+    let default_precision = if family == "gpu" {
+        Precision::F32
+    } else {
+        Precision::F64
+    };
+    let spec = build_spec(&a, &r, source, default_precision)?;
     let env = |k: &str| std::env::var(k).ok();
     let flag = a.shard.as_deref().map(Shard::parse).transpose()?;
     let count = match a.shard_count {

@@ -163,19 +163,6 @@ impl Sample {
             ),
         ))
     }
-
-    /// A range that holds (almost) all draws: for binning and plot axes.
-    pub fn support(&self) -> (f64, f64) {
-        let (lo, hi) = self.param.domain();
-        let (a, b) = match self.dist {
-            Distribution::Uniform { lo, hi } => (lo, hi),
-            Distribution::Normal { mean, sd } => (mean - 5.0 * sd, mean + 5.0 * sd),
-            Distribution::Lognormal { median, sigma } => {
-                (median * (-5.0 * sigma).exp(), median * (5.0 * sigma).exp())
-            }
-        };
-        (a.max(lo), b.min(hi))
-    }
 }
 
 impl std::fmt::Display for Sample {
