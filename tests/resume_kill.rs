@@ -110,6 +110,13 @@ fn sigkill_at_random_points_then_resume_equals_an_uninterrupted_run() {
         let n = e.unwrap().file_name().to_string_lossy().into_owned();
         assert!(!n.starts_with(".tmp"), "{n}");
     }
+    // A batch file damaged by hand is noticed on resume and recomputed.
+    let victim = out.join("batches/b00000007.csv");
+    let text = std::fs::read_to_string(&victim).unwrap();
+    std::fs::write(&victim, &text[..text.len() / 2]).unwrap();
+    let o = run_ok(&resume.iter().map(|s| s.as_str()).collect::<Vec<_>>(), &[]);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("(1 batches computed, 39 already done)"));
+    assert_same_result(&reference, &out);
     // Resuming a finished run computes nothing and rewrites the same result.
     let o = run_ok(&resume.iter().map(|s| s.as_str()).collect::<Vec<_>>(), &[]);
     assert!(String::from_utf8_lossy(&o.stdout).contains("(0 batches computed, 40 already done)"));

@@ -121,6 +121,19 @@ impl Manifest {
         write_json_atomic(&dir.join(MANIFEST), self)
     }
 
+    /// Whether batch `b`'s files exist and hold one complete row per trajectory.
+    pub fn batch_intact(&self, dir: &Path, b: u64) -> bool {
+        let r = self.batch_range(b);
+        let n = (r.end - r.start) as usize;
+        let rows_ok = |p: PathBuf| {
+            std::fs::read_to_string(p)
+                .map(|t| (t.ends_with('\n') && t.lines().count() == n) || (n == 0 && t.is_empty()))
+                .unwrap_or(false)
+        };
+        rows_ok(Self::batch_rows_path(dir, b))
+            && (self.spec.sweeps.len() != 1 || rows_ok(Self::batch_poincare_path(dir, b)))
+    }
+
     /// Seconds of compute over finished batches.
     pub fn compute_seconds(&self) -> f64 {
         self.completed.values().map(|r| r.seconds).sum()
@@ -227,9 +240,15 @@ pub fn prepare(dir: &Path, mode: DirMode, fresh: Manifest) -> Result<Manifest> {
             }
             remove_temp_files(dir)?;
             let mut m = old;
-            // A batch listed but whose file went missing is recomputed.
-            m.completed
-                .retain(|b, _| Manifest::batch_rows_path(dir, *b).is_file());
+            // A listed batch whose file is missing or does not hold one row per trajectory
+            // (removed or damaged by hand; gearwear never leaves one so) is recomputed.
+            let intact: Vec<u64> = m
+                .completed
+                .keys()
+                .copied()
+                .filter(|&b| m.batch_intact(dir, b))
+                .collect();
+            m.completed.retain(|b, _| intact.contains(b));
             return Ok(m);
         }
         DirMode::Resume | DirMode::Fresh => {

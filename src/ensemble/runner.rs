@@ -233,8 +233,12 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
         ));
     }
     let name = r.backend.name();
-    if m.backends.last() != Some(&name) {
-        m.backends.push(name);
+    let unfinished = (m.completed.len() as u64) < m.batches;
+    if m.backends.last() != Some(&name) || (m.complete && unfinished) {
+        if m.backends.last() != Some(&name) {
+            m.backends.push(name);
+        }
+        m.complete &= !unfinished;
         m.save(&o.out)?;
     }
 
