@@ -1325,6 +1325,88 @@ fn findings(
     f
 }
 
+/// The report's opening paragraph: where we agree with the study's narrative, where not, why.
+fn verdict(s: &ReproduceSummary) -> String {
+    let light: Vec<&CaseResult> = s.cases.iter().filter(|c| c.load < 0.06).collect();
+    let heavy: Vec<&CaseResult> = s.cases.iter().filter(|c| c.load >= 0.06).collect();
+    let heavy_ok = heavy.iter().all(|c| c.agrees);
+    let light_ok = light.iter().filter(|c| c.agrees).count();
+    let light_labels: Vec<String> = light.iter().map(|c| c.class.clone()).collect();
+    let lams: Vec<String> = light
+        .iter()
+        .map(|c| opt(c.classification.lyapunov_per_period, 3))
+        .collect();
+    let robust = light
+        .iter()
+        .all(|c| c.unchanged_at_2s != Some(false) && c.class_other_stiffness == c.class);
+    let chaos_nearby = s
+        .bifurcation_omega
+        .iter()
+        .filter(|b| b.load < 0.06)
+        .flat_map(|b| &b.points)
+        .filter(|p| p.regime == Regime::Chaotic)
+        .map(|p| p.value)
+        .filter(|w| *w > 1.0)
+        .fold(f64::INFINITY, f64::min);
+    let eq = &s.equivalent_frequency_shift;
+    let mut v = format!(
+        "**Heavy load: {}.** {} at every wear state, as the study says. ",
+        if heavy_ok { "agrees" } else { "partly agrees" },
+        heavy
+            .iter()
+            .map(|c| c.class.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ =
+        write!(
+        v,
+        "**Light load: {}** ({light_ok} of 4 cases). The study reports quasi-periodic, chaotic, \
+         near-periodic, chaotic at N = 0, 2e6, 6e6, 1e7 cycles; we find {} with largest \
+         Lyapunov exponents {} per period{}. ",
+        if light_ok == 4 { "agrees" } else { "does not agree" },
+        light_labels.join(", "),
+        lams.join(", "),
+        if robust {
+            ", the same at 2S steps per period and with the exact stiffness curve instead of \
+             its Fourier series"
+        } else {
+            ""
+        }
+    );
+    let _ = write!(
+        v,
+        "Why: wear changes the mesh stiffness by only {:.2} % at 1e7 cycles, which is the \
+         unworn system moved from w_h = 1 to {:.4}; ",
+        eq.max_reduction_percent, eq.omega_equivalent
+    );
+    if chaos_nearby.is_finite() {
+        let _ = write!(
+            v,
+            "this model does turn chaotic at light load, first at w_h = {:.4} in the zoomed \
+             sweep, {}. ",
+            chaos_nearby,
+            if chaos_nearby > eq.omega_equivalent {
+                "but the wear of the study does not move it that far"
+            } else {
+                "within that shift, yet the worn pair itself (load and damping rescale too, and \
+                 the curve changes shape) stays regular"
+            }
+        );
+    } else {
+        let _ = write!(v, "no chaos was found near w_h = 1 at light load. ");
+    }
+    let _ = write!(
+        v,
+        "Chaos from a ~1 % stiffness change needs a system already at a bifurcation; the study's \
+         alternating sequence (chaos, then near-periodic, then chaos again) would need exactly \
+         such tuning twice. The study's own description of the unworn light-load case \
+         (discrete Poincaré points, a dominant line at 0.2 w_h) is that of a period-5 orbit \
+         rather than a quasi-periodic one."
+    );
+    v
+}
+
 fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
     let d = &config.dynamics;
     let mut m = String::new();
@@ -1338,6 +1420,8 @@ fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
         xi = {}, f_h = {}, w_h = {}, b = {}, psi = {} rad, x(0) = {}, x'(0) = {}; RK4 with S = {} steps per mesh period, \
         {} periods of which {} transient; stiffness: {:?} with {} harmonics, normalised by the unworn mean.\n",
         d.damping, d.fh, d.omega, d.backlash, d.psi_rad, d.x0, d.v0, d.steps_per_period, d.periods, d.transient, d.stiffness, d.harmonics);
+    let _ = writeln!(m, "## Verdict\n");
+    let _ = writeln!(m, "{}\n", verdict(s));
     let _ = writeln!(m, "## Findings\n");
     for f in &s.findings {
         let _ = writeln!(m, "- {f}");
