@@ -1349,6 +1349,12 @@ fn verdict(s: &ReproduceSummary) -> String {
         .filter(|w| *w > 1.0)
         .fold(f64::INFINITY, f64::min);
     let eq = &s.equivalent_frequency_shift;
+    let wear_chaos = s
+        .bifurcation_wear
+        .iter()
+        .filter(|b| b.load < 0.06)
+        .flat_map(|b| &b.points)
+        .any(|p| p.regime == Regime::Chaotic);
     let mut v = format!(
         "**Heavy load: {}.** {} at every wear state, as the study says. ",
         if heavy_ok { "agrees" } else { "partly agrees" },
@@ -1388,9 +1394,11 @@ fn verdict(s: &ReproduceSummary) -> String {
             chaos_nearby,
             if chaos_nearby > eq.omega_equivalent {
                 "but the wear of the study does not move it that far"
+            } else if wear_chaos {
+                "within that shift, and the wear sweep finds chaos too"
             } else {
                 "within that shift, yet the worn pair itself (load and damping rescale too, and \
-                 the curve changes shape) stays regular"
+                 the curve changes shape) stays regular in the wear sweep"
             }
         );
     } else {
