@@ -24,7 +24,11 @@ struct Listing<'a> {
 
 fn auto_choice(adapters: &[AdapterSummary]) -> String {
     match adapters.iter().find(|a| a.hardware) {
-        Some(a) => format!("gpu: {}", a.name),
+        Some(a) if a.shader_f64 => format!("gpu: {}", a.name),
+        Some(a) => format!(
+            "gpu: {} for f32; cpu for f64 (the adapter has no SHADER_F64)",
+            a.name
+        ),
         None => "cpu (no hardware GPU; the CPU path is faster than a software adapter)".into(),
     }
 }
