@@ -156,35 +156,6 @@ impl std::ops::Neg for Unfused {
         Unfused(-self.0)
     }
 }
-impl gearwear::dynamics::rk4::Arith for Unfused {
-    fn madd(a: Self, b: Self, c: Self) -> Self {
-        Unfused(a.0 * b.0 + c.0)
-    }
-    fn max_sel(self, o: Self) -> Self {
-        if self.0 > o.0 {
-            self
-        } else {
-            o
-        }
-    }
-    fn min_sel(self, o: Self) -> Self {
-        if self.0 < o.0 {
-            self
-        } else {
-            o
-        }
-    }
-    fn nonzero_select(self, a: Self) -> Self {
-        if self.0 != 0.0 {
-            a
-        } else {
-            Unfused(0.0)
-        }
-    }
-    fn two() -> Self {
-        Unfused(2.0)
-    }
-}
 impl gearwear::dynamics::rk4::Real for Unfused {
     const ZERO: Self = Unfused(0.0);
     const ONE: Self = Unfused(1.0);
@@ -195,6 +166,9 @@ impl gearwear::dynamics::rk4::Real for Unfused {
     }
     fn to_f64(self) -> f64 {
         self.0
+    }
+    fn madd(a: Self, b: Self, c: Self) -> Self {
+        Unfused(a.0 * b.0 + c.0)
     }
     fn sqrt(self) -> Self {
         Unfused(self.0.sqrt())
