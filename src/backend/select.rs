@@ -5,12 +5,16 @@
 //!    asked for) is taken when one exists and its device opens and the shader builds.
 //! 2. Otherwise the CPU path is taken, even when a software adapter (Mesa lavapipe/llvmpipe)
 //!    exists: the software adapter runs the same shader on the same cores through a JIT, and
-//!    on this project's 2-core reference machine the native CPU path was faster on the
-//!    benchmark workload in both precisions (figures in `benches/gpu_ensemble.rs` and the GPU
-//!    engineer's report). An explicit `--adapter NAME` with `auto` uses that adapter, software
-//!    or not.
+//!    on this project's 2-core reference machine (AMD EPYC, Mesa 22.3.6 llvmpipe, LLVM 15)
+//!    the native CPU path was 2-3x faster on the benchmark workload (S = 128, 16384
+//!    trajectories, 200 periods), measured per CPU-second of the process: CPU blocked
+//!    9.8e8 / 6.2e8 (f32 without / with Lyapunov), 7.8e8 / 4.6e8 (f64); lavapipe, 4 lanes,
+//!    4.0e8 / 3.1e8 (f32), 3.2e8 / 2.3e8 (f64) trajectory-steps per CPU-second
+//!    (`benches/gpu_ensemble.rs` with `GEARWEAR_BENCH_CPU=1` gives the wall-clock figures).
+//!    An explicit `--adapter NAME` with `auto` uses that adapter, software or not.
 //! 3. If the chosen GPU fails later (a lost device, a failed submission), the `auto` backend
-//!    re-solves the problem on the CPU and prints a warning instead of failing the run.
+//!    re-solves the problem on the CPU and prints a warning instead of failing the run (the
+//!    progress count then starts again from zero for that problem).
 //!
 //! `gpu` never falls back: no adapter, no f64, a shader that fails to build or a lost device is
 //! an [`Error::Gpu`] with what to do about it.
