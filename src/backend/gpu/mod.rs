@@ -25,10 +25,14 @@ use std::time::Duration;
 
 pub use context::{list_adapters, AdapterSummary, NO_ADAPTER_HELP};
 
-/// Trajectory-steps one dispatch aims at when the periods per dispatch are chosen
-/// automatically: about 0.1-0.5 s on lavapipe, a few ms on a large GPU — short enough for
-/// progress and for any watchdog, long enough that submission overhead is negligible.
+/// Trajectory-steps one dispatch aims at on a CPU adapter when the periods per dispatch are
+/// chosen automatically: about 0.2-0.5 s on lavapipe, short enough for progress reports.
 pub const DISPATCH_TRAJECTORY_STEPS: u64 = 1 << 27;
+
+/// The same on a hardware GPU: about 5-50 ms at 1e10-1e11 trajectory-steps/s, far below any
+/// watchdog (Windows TDR: 2 s) while keeping submission overhead (tens of microseconds) under
+/// 1 %.
+pub const DISPATCH_TRAJECTORY_STEPS_HARDWARE: u64 = 1 << 30;
 
 /// Trajectories per invocation on a real GPU: one (thousands of invocations in flight hide
 /// latency there; more lanes would only raise register pressure).
@@ -61,7 +65,8 @@ pub struct GpuOptions {
     /// Trajectories per invocation (one of [`pipeline::LANE_COUNTS`]); `None` picks
     /// [`DEFAULT_LANES_HARDWARE`] on a real GPU and [`DEFAULT_LANES_SOFTWARE`] on a CPU adapter.
     pub lanes: Option<u32>,
-    /// Mesh periods per dispatch; `None` = about [`DISPATCH_TRAJECTORY_STEPS`] per dispatch.
+    /// Mesh periods per dispatch; `None` = about [`DISPATCH_TRAJECTORY_STEPS`] (CPU adapter)
+    /// or [`DISPATCH_TRAJECTORY_STEPS_HARDWARE`] (real GPU) trajectory-steps per dispatch.
     /// Either way at most [`max_periods_per_dispatch`].
     pub periods_per_dispatch: Option<u32>,
     /// Upper bound on trajectories per batch below what the adapter allows (`None`: limits only).
@@ -249,6 +254,11 @@ impl GpuBackend {
         })?;
 
         let steps = s.steps_per_period;
+        let dispatch_steps = if self.ctx.adapter.hardware {
+            DISPATCH_TRAJECTORY_STEPS_HARDWARE
+        } else {
+            DISPATCH_TRAJECTORY_STEPS
+        };
         let mut done: u64 = 0;
         // Whole multiples of `lanes` per batch, so every batch's slots fill its buffers exactly.
         let batch = cap as usize;
@@ -271,8 +281,7 @@ impl GpuBackend {
             );
             let ppd = match self.options.periods_per_dispatch {
                 Some(p) => p,
-                None => (DISPATCH_TRAJECTORY_STEPS / (slots * steps as u64))
-                    .clamp(1, s.periods as u64) as u32,
+                None => (dispatch_steps / (slots * steps as u64)).clamp(1, s.periods as u64) as u32,
             }
             .min(max_periods_per_dispatch(steps));
             let n = (end - start) as u64;
