@@ -248,3 +248,16 @@ fn study_table2_is_inconsistent_with_table3_in_this_model() {
     let r = gearwear::wear::reduction_for_profiles(&c, [&t2[0], &t2[1]]).unwrap();
     assert!((r - 0.521).abs() < 0.005, "{r}");
 }
+
+#[test]
+fn wearing_a_tooth_through_is_an_error() {
+    // 30 times the study's 1e7-cycle severity removes more than the driven root's 2.8 mm half
+    // thickness: the model no longer applies and says so.
+    let mut c = Config::default();
+    c.wear.steps = 5;
+    let e = gearwear::wear::worn_at_severity(&c, 30.0 * sev_1e7()).unwrap_err();
+    assert!(
+        e.to_string().contains("worn the driven tooth through"),
+        "{e}"
+    );
+}

@@ -63,6 +63,7 @@ pub struct WearRun {
     state: WearState,
     curve: MeshCurve,
     reference_mean_n_per_m: f64,
+    worn_through: Option<String>,
 }
 
 impl WearRun {
@@ -105,6 +106,7 @@ impl WearRun {
             },
             curve,
             reference_mean_n_per_m: reference,
+            worn_through: None,
         })
     }
 
@@ -181,6 +183,9 @@ impl WearRun {
             *d += d_severity * r;
         }
         self.state.severity_m2_per_n += d_severity;
+        if self.worn_through.is_none() {
+            self.worn_through = self.find_worn_through();
+        }
         let wear = self.tooth_wear();
         self.curve = mesh_curve(
             &self.pair,
@@ -188,6 +193,37 @@ impl WearRun {
             self.panels,
             Some([&wear[0], &wear[1]]),
         );
+    }
+
+    /// The first node (if any) where the wear has consumed the whole half thickness of a
+    /// tooth, described for an error message.
+    fn find_worn_through(&self) -> Option<String> {
+        let p = &self.pair;
+        for (name, gear, depths, first) in [
+            ("driving", &p.driving, &self.state.driving_depth_m, true),
+            ("driven", &p.driven, &self.state.driven_depth_m, false),
+        ] {
+            let rb = gear.base_radius_m;
+            let a2 = gear.half_tooth_angle_base_rad;
+            for (&s, &d) in self.state.positions_m.iter().zip(depths) {
+                let (r1, r2) = p.rolls_at(s);
+                let rho = if first { r1 } else { r2 };
+                let a = a2 - rho / rb;
+                let h0 = rb * (a.sin() + (a2 - a) * a.cos());
+                if d / a.cos() >= h0 {
+                    return Some(format!(
+                        "the wear ({:.3} mm deep) has worn the {name} tooth through at radius \
+                         {:.3} mm (half thickness {:.3} mm) by severity k_w N = {:.4e} m^2/N; \
+                         reduce the cycles or the wear coefficient",
+                        d * 1e3,
+                        gear.radius_at_roll(rho) * 1e3,
+                        h0 * 1e3,
+                        self.state.severity_m2_per_n
+                    ));
+                }
+            }
+        }
+        None
     }
 
     /// Advance to severity `target` in steps of at most `max_step` (m^2/N).
@@ -204,8 +240,12 @@ impl WearRun {
         self.state.severity_m2_per_n = target;
     }
 
-    /// The normalised stiffness of the current state (normalised by the unworn mean).
+    /// The normalised stiffness of the current state (normalised by the unworn mean); an
+    /// error once the wear has worn a tooth through (the model no longer applies).
     pub fn normalised(&self) -> Result<NormalisedStiffness> {
+        if let Some(m) = &self.worn_through {
+            return Err(Error::Numerical(m.clone()));
+        }
         NormalisedStiffness::from_samples(&self.curve.mesh_n_per_m, self.reference_mean_n_per_m)
     }
 
