@@ -132,6 +132,7 @@ fn wear_json_and_output_files() {
     assert!((r[3]["percent"].as_f64().unwrap() - 1.26).abs() < 5e-3);
     for name in [
         "wear_profiles.csv",
+        "contact.csv",
         "stiffness_reduction.csv",
         "table2_comparison.csv",
         "table3_comparison.csv",

@@ -261,3 +261,45 @@ fn wearing_a_tooth_through_is_an_error() {
         "{e}"
     );
 }
+
+#[test]
+fn hertz_contact_and_archard_per_pass_agree() {
+    // k_w p s_i with the Hertz half width equals the closed form k_w w |u1 - u2| / u_i.
+    let p = GearPair::new(&Config::default()).unwrap();
+    for s in [0.0, 4e-3, 15e-3, p.contact_length_m] {
+        let c = gearwear::wear::contact_point(&p, s, 0.45);
+        let (h1, h2) = per_pass_depth(&p, s, 0.45);
+        assert!((c.mean_pressure_pa * c.driving_sliding_m - h1).abs() <= 1e-12 * h1.max(1e-30));
+        assert!((c.mean_pressure_pa * c.driven_sliding_m - h2).abs() <= 1e-12 * h2.max(1e-30));
+        // Steel on steel at ~460 N over 20 mm: a half width of some tens of um (19 um at the
+        // driven root, R = 1.37 mm; by hand sqrt(8 w R (1 - nu^2) / (pi E))) and a mean
+        // pressure of some hundreds of MPa.
+        assert!(
+            c.half_width_m > 1e-5 && c.half_width_m < 3e-4,
+            "{}",
+            c.half_width_m
+        );
+        assert!(
+            c.mean_pressure_pa > 1e8 && c.mean_pressure_pa < 2e9,
+            "{}",
+            c.mean_pressure_pa
+        );
+    }
+}
+
+#[test]
+fn hertz_half_width_by_hand_at_the_driven_root() {
+    // s = g: rho1 = 26.769 mm, rho2 = 1.448 mm, share 0.45 of 1023.25 N over 20 mm.
+    let p = GearPair::new(&Config::default()).unwrap();
+    let c = gearwear::wear::contact_point(&p, p.contact_length_m, 0.45);
+    let (r1, r2) = p.rolls_at(p.contact_length_m);
+    let r = r1 * r2 / (r1 + r2);
+    let w = 0.45 * 1023.2478581499154 / 0.02;
+    let a = (8.0 * w * r * 0.91 / (std::f64::consts::PI * 206e9)).sqrt();
+    assert!((c.half_width_m - a).abs() < 1e-12 * a);
+    assert!(
+        (c.half_width_m - 18.86e-6).abs() < 0.01e-6,
+        "{}",
+        c.half_width_m
+    );
+}

@@ -236,7 +236,7 @@ pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
         },
     };
     if let Some(dir) = &args.out {
-        write_outputs(dir, &pair, &hist, &out)?;
+        write_outputs(dir, &config, &pair, &hist, &out)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&out)?);
@@ -375,6 +375,7 @@ fn profile(pair: &GearPair, snap: &gearwear::wear::WearSnapshot) -> Profile {
 
 fn write_outputs(
     dir: &Path,
+    config: &Config,
     pair: &GearPair,
     hist: &WearHistory,
     out: &Output,
@@ -405,6 +406,46 @@ fn write_outputs(
         }
     }
     t.write(&dir.join("wear_profiles.csv"))?;
+    // Contact conditions along the path in the final state (load sharing of the worn pair).
+    if let Some(last) = hist.snapshots.last() {
+        let w = tooth_wear(pair, &last.state);
+        let curve = gearwear::stiffness::mesh_curve(
+            pair,
+            config.stiffness.samples_per_period,
+            config.stiffness.quadrature_panels,
+            Some([&w[0], &w[1]]),
+        );
+        let mut t = CsvTable::new(&[
+            "position_mm",
+            "driving_pressure_angle_rad",
+            "driven_pressure_angle_rad",
+            "load_share",
+            "load_n",
+            "hertz_half_width_um",
+            "mean_pressure_mpa",
+            "sliding_speed_m_per_s",
+            "driving_sliding_um_per_pass",
+            "driven_sliding_um_per_pass",
+        ]);
+        for (k, &s) in curve.grid.positions_m.iter().enumerate() {
+            let share = curve.load_share(k);
+            let c = gearwear::wear::contact_point(pair, s, share);
+            let (r1, r2) = pair.rolls_at(s);
+            t.push_nums(&[
+                s * 1e3,
+                pair.driving.pressure_angle_at_roll(r1),
+                pair.driven.pressure_angle_at_roll(r2),
+                share,
+                c.load_n,
+                c.half_width_m * 1e6,
+                c.mean_pressure_pa * 1e-6,
+                c.sliding_speed_m_s,
+                c.driving_sliding_m * 1e6,
+                c.driven_sliding_m * 1e6,
+            ]);
+        }
+        t.write(&dir.join("contact.csv"))?;
+    }
     let mut t = CsvTable::new(&["cycles", "reduction_percent"]);
     for r in &out.stiffness_reduction_history {
         t.push_nums(&[r.cycles, r.percent]);
