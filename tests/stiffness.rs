@@ -226,3 +226,39 @@ fn wear_thins_the_tooth_and_lowers_stiffness() {
     assert_eq!(a.fillet, b.fillet);
     assert!(uniform.depth_at(g.active_start_roll_m * 0.5) == 0.0);
 }
+
+#[test]
+fn tooth_wear_lookup_is_piecewise_linear_interpolation() {
+    // Nearly uniform nodes with a few extra points, as the wear run makes them.
+    let mut roll: Vec<f64> = (0..200).map(|i| 1e-3 + i as f64 * 1e-4).collect();
+    roll.extend([1.00005e-3 + 50.0 * 1e-4, 1.02e-3 + 120.0 * 1e-4, 3.0e-2]);
+    roll.sort_by(|a, b| a.total_cmp(b));
+    let depth: Vec<f64> = roll.iter().map(|r| (r * 1e3).sin().abs() * 1e-5).collect();
+    let w = ToothWear {
+        roll_m: roll.clone(),
+        depth_m: depth.clone(),
+        start_roll_m: 0.9e-3,
+        breaks_roll_m: vec![],
+    };
+    let brute = |x: f64| -> f64 {
+        if x < 0.9e-3 {
+            return 0.0;
+        }
+        if x <= roll[0] {
+            return depth[0];
+        }
+        if x >= *roll.last().unwrap() {
+            return *depth.last().unwrap();
+        }
+        let j = roll.iter().position(|&r| r > x).unwrap();
+        let t = (x - roll[j - 1]) / (roll[j] - roll[j - 1]);
+        depth[j - 1] + t * (depth[j] - depth[j - 1])
+    };
+    for k in 0..5000 {
+        let x = 0.5e-3 + k as f64 * 7.3e-6;
+        assert_eq!(w.depth_at(x), brute(x), "{x}");
+    }
+    for &x in &roll {
+        assert_eq!(w.depth_at(x), brute(x));
+    }
+}

@@ -47,7 +47,17 @@ impl ToothWear {
         if rho_m >= self.roll_m[n - 1] {
             return self.depth_m[n - 1];
         }
-        let j = self.roll_m.partition_point(|&r| r <= rho_m).clamp(1, n - 1);
+        // The nodes are nearly uniform in roll (the stiffness grid plus a few extra points):
+        // guess the interval from the uniform spacing and walk to it.
+        let (r_first, r_last) = (self.roll_m[0], self.roll_m[n - 1]);
+        let guess = ((rho_m - r_first) / (r_last - r_first) * (n - 1) as f64) as usize;
+        let mut j = guess.clamp(1, n - 1);
+        while j > 1 && self.roll_m[j - 1] > rho_m {
+            j -= 1;
+        }
+        while j < n - 1 && self.roll_m[j] <= rho_m {
+            j += 1;
+        }
         let (r0, r1) = (self.roll_m[j - 1], self.roll_m[j]);
         let t = if r1 > r0 {
             (rho_m - r0) / (r1 - r0)
