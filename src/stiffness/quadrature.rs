@@ -26,7 +26,8 @@ pub const GL8_WEIGHTS: [f64; 8] = [
 
 /// Integrate `f` over `[a, b]` split at the `breaks` (those strictly inside), each segment
 /// into `max(1, ceil(panels x segment length / (b - a)))` equal panels (so `panels` over the
-/// whole interval, and at least one per segment), each with the 8-point rule. `f` returns several
+/// whole interval, and at least one per segment), each with the 8-point rule; a segment no
+/// longer than `1 / (16 panels)` of the interval gets the 2-point rule instead. `f` returns several
 /// integrands at once (`N` of them) so that shared work is done once per node.
 pub fn integrate<const N: usize>(
     a: f64,
@@ -50,6 +51,18 @@ pub fn integrate<const N: usize>(
     for seg in cuts.windows(2) {
         let (s0, s1) = (seg[0], seg[1]);
         if s1 <= s0 {
+            continue;
+        }
+        // A segment much shorter than a panel (a piece between two adjacent wear nodes) gets
+        // the 2-point rule: exact for cubics, ample on a sliver of a smooth integrand.
+        if (s1 - s0) * (16 * panels.max(1)) as f64 <= total {
+            let half = 0.5 * (s1 - s0);
+            let mid = s0 + half;
+            let g = half / 3f64.sqrt();
+            let (va, vb) = (f(mid - g), f(mid + g));
+            for k in 0..N {
+                out[k] += half * (va[k] + vb[k]);
+            }
             continue;
         }
         let n = ((panels.max(1) as f64 * (s1 - s0) / total).ceil() as usize).max(1);
