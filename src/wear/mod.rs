@@ -63,6 +63,7 @@ pub struct WearRun {
     state: WearState,
     curve: MeshCurve,
     reference_mean_n_per_m: f64,
+    worn_through: Option<String>,
 }
 
 impl WearRun {
@@ -105,6 +106,7 @@ impl WearRun {
             },
             curve,
             reference_mean_n_per_m: reference,
+            worn_through: None,
         })
     }
 
@@ -181,6 +183,9 @@ impl WearRun {
             *d += d_severity * r;
         }
         self.state.severity_m2_per_n += d_severity;
+        if self.worn_through.is_none() {
+            self.worn_through = self.find_worn_through();
+        }
         let wear = self.tooth_wear();
         self.curve = mesh_curve(
             &self.pair,
@@ -188,6 +193,37 @@ impl WearRun {
             self.panels,
             Some([&wear[0], &wear[1]]),
         );
+    }
+
+    /// The first node (if any) where the wear has consumed the whole half thickness of a
+    /// tooth, described for an error message.
+    fn find_worn_through(&self) -> Option<String> {
+        let p = &self.pair;
+        for (name, gear, depths, first) in [
+            ("driving", &p.driving, &self.state.driving_depth_m, true),
+            ("driven", &p.driven, &self.state.driven_depth_m, false),
+        ] {
+            let rb = gear.base_radius_m;
+            let a2 = gear.half_tooth_angle_base_rad;
+            for (&s, &d) in self.state.positions_m.iter().zip(depths) {
+                let (r1, r2) = p.rolls_at(s);
+                let rho = if first { r1 } else { r2 };
+                let a = a2 - rho / rb;
+                let h0 = rb * (a.sin() + (a2 - a) * a.cos());
+                if d / a.cos() >= h0 {
+                    return Some(format!(
+                        "the wear ({:.3} mm deep) has worn the {name} tooth through at radius \
+                         {:.3} mm (half thickness {:.3} mm) by severity k_w N = {:.4e} m^2/N; \
+                         reduce the cycles or the wear coefficient",
+                        d * 1e3,
+                        gear.radius_at_roll(rho) * 1e3,
+                        h0 * 1e3,
+                        self.state.severity_m2_per_n
+                    ));
+                }
+            }
+        }
+        None
     }
 
     /// Advance to severity `target` in steps of at most `max_step` (m^2/N).
@@ -204,8 +240,12 @@ impl WearRun {
         self.state.severity_m2_per_n = target;
     }
 
-    /// The normalised stiffness of the current state (normalised by the unworn mean).
+    /// The normalised stiffness of the current state (normalised by the unworn mean); an
+    /// error once the wear has worn a tooth through (the model no longer applies).
     pub fn normalised(&self) -> Result<NormalisedStiffness> {
+        if let Some(m) = &self.worn_through {
+            return Err(Error::Numerical(m.clone()));
+        }
         NormalisedStiffness::from_samples(&self.curve.mesh_n_per_m, self.reference_mean_n_per_m)
     }
 
@@ -684,4 +724,45 @@ pub fn study_table2_profiles(pair: &GearPair) -> [ToothWear; 2] {
             .collect(),
     };
     [make(&pair.driving, 0), make(&pair.driven, 1)]
+}
+
+/// Contact conditions of a pair at line-of-action position `s` carrying the fraction `share`
+/// of the normal force (Hertz line contact of two cylinders of the involute curvature radii).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ContactPoint {
+    /// Load on the pair, N.
+    pub load_n: f64,
+    /// Hertz half width `a = sqrt(8 w R (1 - nu^2) / (pi E))`, m (`w = F / L`,
+    /// `1/R = 1/rho1 + 1/rho2`).
+    pub half_width_m: f64,
+    /// Mean contact pressure `p = w / (2a)`, Pa.
+    pub mean_pressure_pa: f64,
+    /// Sliding speed `|u1 - u2|`, m/s.
+    pub sliding_speed_m_s: f64,
+    /// Sliding distance of a driving-gear point per pass `2 a |u1 - u2| / u1`, m.
+    pub driving_sliding_m: f64,
+    /// Sliding distance of a driven-gear point per pass `2 a |u1 - u2| / u2`, m.
+    pub driven_sliding_m: f64,
+}
+
+/// The Hertz contact and sliding at `s` with load share `share` (physics.md §4). The wear per
+/// pass `k_w p s_i` equals [`per_pass_depth`] times `k_w`: the half width cancels.
+pub fn contact_point(pair: &GearPair, s_m: f64, share: f64) -> ContactPoint {
+    let load = share * pair.normal_force_n;
+    let w = load / pair.face_width_m;
+    let (rho1, rho2) = pair.rolls_at(s_m);
+    let r_eff = rho1 * rho2 / (rho1 + rho2);
+    let (e, nu) = (pair.youngs_modulus_pa, pair.poisson_ratio);
+    let a = (8.0 * w * r_eff * (1.0 - nu * nu) / (std::f64::consts::PI * e)).sqrt();
+    let omega2 = pair.driven_speed_rad_s;
+    let omega1 = pair.driving_speed_rad_s();
+    let sliding = (omega1 + omega2) * (s_m - pair.pitch_point_position_m()).abs();
+    ContactPoint {
+        load_n: load,
+        half_width_m: a,
+        mean_pressure_pa: if a > 0.0 { w / (2.0 * a) } else { 0.0 },
+        sliding_speed_m_s: sliding,
+        driving_sliding_m: 2.0 * a * sliding / (omega1 * rho1),
+        driven_sliding_m: 2.0 * a * sliding / (omega2 * rho2),
+    }
 }
