@@ -405,6 +405,21 @@ fn print_summary(
             .collect();
         println!("  periods         {}", p.join(", "));
     }
+    let w = &s.wear_states;
+    println!(
+        "  wear states     {} ({}; table error {:.1e}, quantisation error {:.1e} in k/K_m)",
+        w.states,
+        if w.exact {
+            "one per severity"
+        } else {
+            "quantised"
+        },
+        w.table_error_kbar,
+        w.quantisation_error_kbar
+    );
+    for n in &s.notes {
+        println!("  note: {n}");
+    }
     println!(
         "  {:.3e} trajectory-steps/s end to end on {} ({:.2} s compute)",
         s.timing.trajectory_steps_per_s,
