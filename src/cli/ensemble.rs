@@ -5,6 +5,7 @@ use anyhow::Context;
 use gearwear::backend::Backend;
 use gearwear::dynamics::{IntegrationSettings, Precision};
 use gearwear::ensemble::checkpoint::DirMode;
+use gearwear::ensemble::inputs::ResolvedConfig;
 use gearwear::ensemble::param::Param;
 use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
 use gearwear::ensemble::sample::Sample;
@@ -144,30 +145,10 @@ fn fixed_flags(a: &Args) -> Vec<(Param, &'static str, Option<f64>)> {
     ]
 }
 
-/// The configuration this run uses: dynamics defaults, the wear coefficient, the canonical
-/// text hashed into the run id, and the wear model of the configured gear pair.
-struct Resolved {
-    dynamics: gearwear::dynamics::DynamicsConfig,
-    wear_coefficient_m2_per_n: f64,
-    canonical: String,
-    gear: Option<Box<dyn WearModel>>,
-}
-
-fn resolve_config(g: &super::Global, need_gear: bool) -> anyhow::Result<Resolved> {
-    gearwear::ensemble::inputs::resolve(g.config.as_deref(), need_gear)
-        .map(|r| Resolved {
-            dynamics: r.dynamics,
-            wear_coefficient_m2_per_n: r.wear_coefficient_m2_per_n,
-            canonical: r.canonical,
-            gear: r.model,
-        })
-        .map_err(Into::into)
-}
-
 /// Build the spec from the flags.
 fn build_spec(
     a: &Args,
-    r: &Resolved,
+    r: &ResolvedConfig,
     stiffness: StiffnessSource,
     default_precision: Precision,
 ) -> anyhow::Result<EnsembleSpec> {
@@ -279,7 +260,7 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
         Some(p) => Some(gearwear::ensemble::inputs::read_stiffness_file(p)?),
         None => None,
     };
-    let mut r = resolve_config(g, file_series.is_none())?;
+    let mut r = gearwear::ensemble::inputs::resolve(g.config.as_deref(), file_series.is_none())?;
     let (source, model): (StiffnessSource, Box<dyn WearModel>) = match file_series {
         Some(series) => (
             StiffnessSource::File {
@@ -292,7 +273,7 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
                 representation: r.dynamics.stiffness,
                 harmonics: r.dynamics.harmonics,
             },
-            r.gear
+            r.model
                 .take()
                 .ok_or_else(|| anyhow::anyhow!("no wear model for the configured gear pair"))?,
         ),
@@ -300,13 +281,6 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
     // Flags first (a bad flag fails before any adapter is opened), then the backend; without
     // --precision a GPU integrates in f32 and the CPU in f64 (its reference precision).
     build_spec(&a, &r, source.clone(), Precision::F64)?;
-    let (backend, family, warning) = make_backend(&a, a.precision.unwrap_or(Precision::F32))?;
-    let default_precision = if family == "gpu" {
-        Precision::F32
-    } else {
-        Precision::F64
-    };
-    let spec = build_spec(&a, &r, source, default_precision)?;
     let env = |k: &str| std::env::var(k).ok();
     let flag = a.shard.as_deref().map(Shard::parse).transpose()?;
     let count = match a.shard_count {
@@ -323,6 +297,13 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
         },
     };
     let (shard, origin) = detect(flag, count, &env)?;
+    let (backend, family, warning) = make_backend(&a, a.precision.unwrap_or(Precision::F32))?;
+    let default_precision = if family == "gpu" {
+        Precision::F32
+    } else {
+        Precision::F64
+    };
+    let spec = build_spec(&a, &r, source, default_precision)?;
     let quiet = a.quiet;
     if let Some(w) = warning {
         if !quiet {
