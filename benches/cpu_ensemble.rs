@@ -1,1 +1,100 @@
-fn main() {}
+//! CPU ensemble throughput on the workload: S = 128, the study pair's 10-harmonic
+//! stiffness series, 16384 trajectories with loads spread over [0.02, 0.10], 200 mesh periods;
+//! f64 and f32, with and without the Lyapunov tangent, blocked (per instruction set) and
+//! scalar. Criterion reports elements/s = trajectory-steps/s.
+//!
+//! The scalar reference runs the first 2048 of the trajectories (it is ~10x slower; the rate
+//! per trajectory-step is what is compared). The generic (baseline x86_64) build of the
+//! blocked path runs f32 only: without hardware FMA its f64 fused multiply-adds are library
+//! calls, ~50x slower.
+//!
+//! `cargo bench --bench cpu_ensemble -- --measurement-time 5` (filter with a name substring).
+
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+use gearwear::backend::cpu::{CpuBackend, SimdLevel};
+use gearwear::backend::Backend;
+use gearwear::config::Config;
+use gearwear::dynamics::{
+    EnsembleProblem, IntegrationSettings, Precision, StiffnessNodes, TrajectoryParams,
+};
+use gearwear::fourier::FourierSeries;
+
+const S: u32 = 128;
+const TRAJECTORIES: usize = 16384;
+const PERIODS: u32 = 200;
+
+/// The study pair's unworn mesh stiffness (potential-energy method), its first 10 harmonics.
+fn hcr_series() -> FourierSeries {
+    gearwear::stiffness::unworn(&Config::default())
+        .expect("the default pair is valid")
+        .fourier(10)
+}
+
+fn problem(precision: Precision, lyapunov: bool) -> EnsembleProblem {
+    let series = hcr_series();
+    let nodes = StiffnessNodes::from_fn(S, |y| series.eval(y)).expect("positive stiffness");
+    let trajectories = (0..TRAJECTORIES)
+        .map(|i| TrajectoryParams {
+            load: 0.02 + 0.08 * i as f64 / (TRAJECTORIES - 1) as f64,
+            ..TrajectoryParams::study_light_load()
+        })
+        .collect();
+    EnsembleProblem {
+        settings: IntegrationSettings {
+            steps_per_period: S,
+            periods: PERIODS,
+            transient: 100,
+            poincare_points: 100,
+            series_samples_per_period: 0,
+            series_periods: 0,
+            lyapunov,
+            precision,
+            divergence_bound: 1e6,
+        },
+        psi_rad: 0.0,
+        stiffness: vec![nodes],
+        trajectories,
+    }
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("cpu_ensemble");
+    g.sample_size(10);
+    let mut backends = vec![];
+    for level in [SimdLevel::Avx512, SimdLevel::Avx2, SimdLevel::Generic] {
+        if level.is_supported() {
+            backends.push((
+                format!("blocked-{}", level.name()),
+                CpuBackend::new().with_simd(level),
+            ));
+        }
+    }
+    backends.push(("scalar".to_string(), CpuBackend::scalar()));
+    for precision in [Precision::F64, Precision::F32] {
+        for lyapunov in [false, true] {
+            let full = problem(precision, lyapunov);
+            let mut part = full.clone();
+            part.trajectories.truncate(2048);
+            for (name, be) in &backends {
+                if name == "blocked-generic" && precision == Precision::F64 {
+                    continue;
+                }
+                let p = if name == "scalar" { &part } else { &full };
+                g.throughput(Throughput::Elements(
+                    p.len() as u64 * PERIODS as u64 * S as u64,
+                ));
+                let id = BenchmarkId::new(
+                    format!("{name}/{precision}"),
+                    if lyapunov { "lyapunov" } else { "plain" },
+                );
+                g.bench_function(id, |b| {
+                    b.iter(|| be.solve(p, &|_| {}).expect("valid problem"))
+                });
+            }
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

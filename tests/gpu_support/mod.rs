@@ -156,6 +156,35 @@ impl std::ops::Neg for Unfused {
         Unfused(-self.0)
     }
 }
+impl gearwear::dynamics::rk4::Arith for Unfused {
+    fn madd(a: Self, b: Self, c: Self) -> Self {
+        Unfused(a.0 * b.0 + c.0)
+    }
+    fn max_sel(self, o: Self) -> Self {
+        if self.0 > o.0 {
+            self
+        } else {
+            o
+        }
+    }
+    fn min_sel(self, o: Self) -> Self {
+        if self.0 < o.0 {
+            self
+        } else {
+            o
+        }
+    }
+    fn nonzero_select(self, a: Self) -> Self {
+        if self.0 != 0.0 {
+            a
+        } else {
+            Unfused(0.0)
+        }
+    }
+    fn two() -> Self {
+        Unfused(2.0)
+    }
+}
 impl gearwear::dynamics::rk4::Real for Unfused {
     const ZERO: Self = Unfused(0.0);
     const ONE: Self = Unfused(1.0);
@@ -166,9 +195,6 @@ impl gearwear::dynamics::rk4::Real for Unfused {
     }
     fn to_f64(self) -> f64 {
         self.0
-    }
-    fn madd(a: Self, b: Self, c: Self) -> Self {
-        Unfused(a.0 * b.0 + c.0)
     }
     fn sqrt(self) -> Self {
         Unfused(self.0.sqrt())
@@ -240,4 +266,30 @@ pub fn orbit_diff(a: &EnsembleSolution, b: &EnsembleSolution, i: usize, tol: f64
                 x
             }
         })
+}
+
+/// Wear cycles of the study's four wear states.
+pub const STUDY_CYCLES: [f64; 4] = [0.0, 2e6, 6e6, 1e7];
+
+/// The study's normalised mesh stiffness (Table 1 gear pair, `Config::default()`) after
+/// `STUDY_CYCLES` of Archard wear, as the 10-harmonic Fourier series the study integrates,
+/// tabulated at `steps` per period; computed once per test binary.
+pub fn study_stiffness(steps: u32) -> Vec<StiffnessNodes> {
+    use std::sync::OnceLock;
+    static SERIES: OnceLock<Vec<gearwear::fourier::FourierSeries>> = OnceLock::new();
+    let series = SERIES.get_or_init(|| {
+        let config = gearwear::config::Config::default();
+        STUDY_CYCLES
+            .iter()
+            .map(|&n| {
+                gearwear::wear::worn(&config, n)
+                    .expect("the study's worn stiffness")
+                    .fourier(10)
+            })
+            .collect()
+    });
+    series
+        .iter()
+        .map(|f| StiffnessNodes::from_fn(steps, |y| f.eval(y)).expect("positive stiffness"))
+        .collect()
 }
