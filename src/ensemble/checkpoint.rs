@@ -136,7 +136,7 @@ impl Manifest {
 
     /// Seconds of compute over finished batches.
     pub fn compute_seconds(&self) -> f64 {
-        self.completed.values().map(|r| r.seconds).sum()
+        self.completed.values().fold(0.0, |a, r| a + r.seconds)
     }
 }
 
