@@ -740,8 +740,17 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
             let (i0, i1) = (i as u64 / n1, i as u64 % n1);
             cells[best].push((s0.value(i0), s1.value(i1)));
         }
-        let dx = if s0.n > 1 { s0.step().abs() } else { 1.0 };
-        let dy = if s1.n > 1 { s1.step().abs() } else { 1.0 };
+        // A single-valued axis gets a cell a fifth of its value wide (1 at 0).
+        let width = |s: &Sweep| {
+            if s.n > 1 {
+                s.step().abs()
+            } else if s.lo != 0.0 {
+                0.2 * s.lo.abs()
+            } else {
+                1.0
+            }
+        };
+        let (dx, dy) = (width(s0), width(s1));
         let mut p = Plot::new(
             &format!(
                 "Regime map{}",
