@@ -28,12 +28,13 @@ pub enum Error {
         message: String,
     },
     /// Input/output failure on a path.
-    #[error("{path}: {source}")]
+    #[error("{path}: {cause}")]
     Io {
         /// The path involved.
         path: PathBuf,
-        /// The underlying error.
-        source: std::io::Error,
+        /// The underlying error (kept out of the `source()` chain: the message already says it,
+        /// and `{:#}` would print it twice).
+        cause: std::io::Error,
     },
     /// GPU adapter, device or shader failure.
     #[error("GPU: {0}")]
@@ -64,10 +65,10 @@ impl Error {
     }
 
     /// Wrap an I/O error with the path it concerns.
-    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+    pub fn io(path: impl Into<PathBuf>, cause: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            cause,
         }
     }
 }

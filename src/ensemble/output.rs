@@ -19,7 +19,7 @@ use crate::report::csv::format_num;
 use crate::report::plot::Plot;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::io::{BufRead, BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 /// Format tag of `summary.json`.
@@ -201,49 +201,7 @@ pub fn parse_row(line: &str, n_varied: usize, where_: &Path) -> Result<Row> {
     })
 }
 
-/// A file written by streaming, then fsynced and renamed over its target (like
-/// [`crate::report::write_atomic`], for files too large to build in memory).
-pub struct AtomicWriter {
-    path: PathBuf,
-    w: BufWriter<tempfile::NamedTempFile>,
-}
-
-impl AtomicWriter {
-    /// Start writing `path` (a temp file in the same directory).
-    pub fn create(path: &Path) -> Result<AtomicWriter> {
-        let dir = path.parent().unwrap_or(Path::new("."));
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-        let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(dir, e))?;
-        Ok(AtomicWriter {
-            path: path.to_path_buf(),
-            w: BufWriter::with_capacity(1 << 20, tmp),
-        })
-    }
-
-    /// Append bytes.
-    pub fn write(&mut self, bytes: &[u8]) -> Result<()> {
-        self.w
-            .write_all(bytes)
-            .map_err(|e| Error::io(&self.path, e))
-    }
-
-    /// Flush, fsync and rename into place.
-    pub fn finish(self) -> Result<()> {
-        let path = self.path;
-        let tmp = self
-            .w
-            .into_inner()
-            .map_err(|e| Error::io(&path, e.into_error()))?;
-        tmp.as_file().sync_all().map_err(|e| Error::io(&path, e))?;
-        tmp.persist(&path).map_err(|e| Error::io(&path, e.error))?;
-        if let Some(d) = path.parent() {
-            if let Ok(f) = std::fs::File::open(d) {
-                let _ = f.sync_all();
-            }
-        }
-        Ok(())
-    }
-}
+pub use crate::report::atomic::AtomicWriter;
 
 /// Counts of one group of trajectories.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
