@@ -35,21 +35,8 @@ use std::time::Instant;
 
 /// The study's contact ratio (text after Table 1).
 pub const STUDY_CONTACT_RATIO: f64 = 2.23;
-/// Cycles of the study's Table 2.
-pub const TABLE2_CYCLES: f64 = 1e6;
-/// The study's Table 2: profile pressure angle (rad), wear depth driving / driven (µm).
-pub const STUDY_TABLE2: [(f64, f64, f64); 8] = [
-    (0.10, 65.2, 58.7),
-    (0.15, 42.1, 38.9),
-    (0.20, 25.3, 24.1),
-    (0.25, 18.7, 17.5),
-    (0.30, 22.4, 21.8),
-    (0.35, 35.6, 33.2),
-    (0.40, 52.9, 49.4),
-    (0.45, 70.1, 66.3),
-];
-/// The study's Table 3: cycles, reduction of the total mesh stiffness (%).
-pub const STUDY_TABLE3: [(f64, f64); 4] = [(0.0, 0.0), (2e6, 0.23), (6e6, 0.72), (1e7, 1.26)];
+/// The study's Tables 2 and 3 (kept with the wear model that is compared with them).
+pub use crate::wear::{STUDY_TABLE2, STUDY_TABLE2_CYCLES as TABLE2_CYCLES, STUDY_TABLE3};
 /// Levels of the wear-severity table behind the wear diagrams.
 pub const WEAR_TABLE_LEVELS: usize = 41;
 /// The `w_h` window of the zoomed frequency diagram (light load): wide enough to hold the
