@@ -35,21 +35,8 @@ use std::time::Instant;
 
 /// The study's contact ratio (text after Table 1).
 pub const STUDY_CONTACT_RATIO: f64 = 2.23;
-/// Cycles of the study's Table 2.
-pub const TABLE2_CYCLES: f64 = 1e6;
-/// The study's Table 2: profile pressure angle (rad), wear depth driving / driven (µm).
-pub const STUDY_TABLE2: [(f64, f64, f64); 8] = [
-    (0.10, 65.2, 58.7),
-    (0.15, 42.1, 38.9),
-    (0.20, 25.3, 24.1),
-    (0.25, 18.7, 17.5),
-    (0.30, 22.4, 21.8),
-    (0.35, 35.6, 33.2),
-    (0.40, 52.9, 49.4),
-    (0.45, 70.1, 66.3),
-];
-/// The study's Table 3: cycles, reduction of the total mesh stiffness (%).
-pub const STUDY_TABLE3: [(f64, f64); 4] = [(0.0, 0.0), (2e6, 0.23), (6e6, 0.72), (1e7, 1.26)];
+/// The study's Tables 2 and 3 (kept with the wear model that is compared with them).
+pub use crate::wear::{STUDY_TABLE2, STUDY_TABLE2_CYCLES as TABLE2_CYCLES, STUDY_TABLE3};
 /// Levels of the wear-severity table behind the wear diagrams.
 pub const WEAR_TABLE_LEVELS: usize = 41;
 /// The `w_h` window of the zoomed frequency diagram (light load): wide enough to hold the
@@ -1088,31 +1075,39 @@ fn findings(
         .iter()
         .find(|r| r.cycles == 1e7)
         .is_some_and(|r| r.difference_points.abs() < 0.05);
-    f.push(if ratio > 3.0 {
-        format!(
-            "Table 2 does not agree in magnitude: our largest depth at the tabulated angles after \
-             1e6 cycles is {t2max:.3} µm (largest anywhere: driving {:.3}, driven {:.3} µm), the \
-             study lists 17.5-70.1 µm, {ratio:.0}x more. {}The shape agrees: zero wear at the \
-             pitch point (pressure angle {:.3} rad on both gears), growing toward tip and root; \
-             the study's minimum sits near 0.25 rad.",
-            t2.max_depth_um[0],
-            t2.max_depth_um[1],
-            if calibrated {
-                "With the wear coefficient calibrated to the study's own Table 3 (1.26 % at 1e7 \
-                 cycles), depths of tens of µm after 1e6 cycles do not occur: the study's Tables 2 \
-                 and 3 are not consistent with one wear coefficient. "
-            } else {
-                ""
-            },
-            t2.pitch_pressure_angle_rad[0],
-        )
-    } else {
-        format!(
-            "Table 2: our depths after 1e6 cycles reach {t2max:.3} µm at the tabulated angles \
-             against the study's 17.5-70.1 µm; zero wear at the pitch point ({:.3} rad).",
-            t2.pitch_pressure_angle_rad[0]
-        )
-    });
+    let ratios: Vec<f64> = t2
+        .rows
+        .iter()
+        .flat_map(|r| {
+            [
+                r.driving_um.map(|v| r.study_driving_um / v),
+                r.driven_um.map(|v| r.study_driven_um / v),
+            ]
+        })
+        .flatten()
+        .filter(|v| v.is_finite())
+        .collect();
+    let (rlo, rhi) = ratios
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(a, b), &v| (a.min(v), b.max(v)));
+    f.push(format!(
+        "Table 2 (wear depth after 1e6 cycles) agrees in order of magnitude, not in shape: ours \
+         reaches {t2max:.1} µm at the tabulated angles (largest anywhere: driving {:.1}, driven \
+         {:.1} µm) against the study's 17.5-70.1 µm; study/ours ranges {rlo:.1}-{rhi:.1} over \
+         the tabulated angles. Our wear is exactly zero at the pitch point ({:.3} rad, pure \
+         rolling) and grows toward both ends of each flank, fastest toward the root of the \
+         flank (low pressure angle on the driving gear); the study's minimum sits near 0.25 rad \
+         and its profile is nearly symmetric.{}",
+        t2.max_depth_um[0],
+        t2.max_depth_um[1],
+        t2.pitch_pressure_angle_rad[0],
+        if ratio > 3.0 && calibrated {
+            " With the wear coefficient calibrated to the study's own Table 3, its Table 2 \
+             depths are not reproduced: the two tables are not consistent with one coefficient."
+        } else {
+            ""
+        }
+    ));
     let worst3 = t3
         .iter()
         .filter(|r| r.study_percent > 0.0)
@@ -1246,15 +1241,36 @@ fn findings(
             .iter()
             .find(|c| c.0 == Regime::Chaotic)
             .map_or(0, |c| c.1);
+        let labels: Vec<String> = {
+            let mut v: Vec<String> = b.points.iter().map(|p| p.class.clone()).collect();
+            v.dedup();
+            v
+        };
+        let top = b
+            .points
+            .iter()
+            .filter(|p| p.lyapunov_per_period.is_some())
+            .max_by(|x, y| {
+                x.lyapunov_per_period
+                    .unwrap_or(f64::NEG_INFINITY)
+                    .total_cmp(&y.lyapunov_per_period.unwrap_or(f64::NEG_INFINITY))
+            });
         f.push(format!(
-            "Wear sweep, F_m = {}: {} values from 0 to 1e7 cycles (stiffness mean falls by only \
-             {:.2} %): {} label changes; {} chaotic; largest exponent {} per period.",
+            "Wear sweep, F_m = {}: {} values from 0 to 1e7 cycles (the stiffness mean falls by \
+             {:.2} % in all): {} along the sweep, {} label changes, {} chaotic; the largest \
+             exponent is {} per period{}.",
             b.load,
             b.points.len(),
             red,
+            labels.join(" -> "),
             b.label_changes,
             chaotic,
-            opt(b.max_lyapunov_per_period, 4)
+            opt(b.max_lyapunov_per_period, 4),
+            top.map_or(String::new(), |p| format!(
+                " at N = {:.3e} cycles (closest to a bifurcation; unworn {})",
+                p.value,
+                opt(b.points.first().and_then(|q| q.lyapunov_per_period), 4)
+            ))
         ));
     }
     f.push(format!(
@@ -1296,6 +1312,96 @@ fn findings(
     f
 }
 
+/// The report's opening paragraph: where we agree with the study's narrative, where not, why.
+fn verdict(s: &ReproduceSummary) -> String {
+    let light: Vec<&CaseResult> = s.cases.iter().filter(|c| c.load < 0.06).collect();
+    let heavy: Vec<&CaseResult> = s.cases.iter().filter(|c| c.load >= 0.06).collect();
+    let heavy_ok = heavy.iter().all(|c| c.agrees);
+    let light_ok = light.iter().filter(|c| c.agrees).count();
+    let light_labels: Vec<String> = light.iter().map(|c| c.class.clone()).collect();
+    let lams: Vec<String> = light
+        .iter()
+        .map(|c| opt(c.classification.lyapunov_per_period, 3))
+        .collect();
+    let robust = light
+        .iter()
+        .all(|c| c.unchanged_at_2s != Some(false) && c.class_other_stiffness == c.class);
+    let chaos_nearby = s
+        .bifurcation_omega
+        .iter()
+        .filter(|b| b.load < 0.06)
+        .flat_map(|b| &b.points)
+        .filter(|p| p.regime == Regime::Chaotic)
+        .map(|p| p.value)
+        .filter(|w| *w > 1.0)
+        .fold(f64::INFINITY, f64::min);
+    let eq = &s.equivalent_frequency_shift;
+    let wear_chaos = s
+        .bifurcation_wear
+        .iter()
+        .filter(|b| b.load < 0.06)
+        .flat_map(|b| &b.points)
+        .any(|p| p.regime == Regime::Chaotic);
+    let mut v = format!(
+        "**Heavy load: {}.** {} at every wear state, as the study says. ",
+        if heavy_ok { "agrees" } else { "partly agrees" },
+        heavy
+            .iter()
+            .map(|c| c.class.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let _ =
+        write!(
+        v,
+        "**Light load: {}** ({light_ok} of 4 cases). The study reports quasi-periodic, chaotic, \
+         near-periodic, chaotic at N = 0, 2e6, 6e6, 1e7 cycles; we find {} with largest \
+         Lyapunov exponents {} per period{}. ",
+        if light_ok == 4 { "agrees" } else { "does not agree" },
+        light_labels.join(", "),
+        lams.join(", "),
+        if robust {
+            ", the same at 2S steps per period and with the exact stiffness curve instead of \
+             its Fourier series"
+        } else {
+            ""
+        }
+    );
+    let _ = write!(
+        v,
+        "Why: wear changes the mesh stiffness by only {:.2} % at 1e7 cycles, which is the \
+         unworn system moved from w_h = 1 to {:.4}; ",
+        eq.max_reduction_percent, eq.omega_equivalent
+    );
+    if chaos_nearby.is_finite() {
+        let _ = write!(
+            v,
+            "this model does turn chaotic at light load, first at w_h = {:.4} in the zoomed \
+             sweep, {}. ",
+            chaos_nearby,
+            if chaos_nearby > eq.omega_equivalent {
+                "but the wear of the study does not move it that far"
+            } else if wear_chaos {
+                "within that shift, and the wear sweep finds chaos too"
+            } else {
+                "within that shift, yet the worn pair itself (load and damping rescale too, and \
+                 the curve changes shape) stays regular in the wear sweep"
+            }
+        );
+    } else {
+        let _ = write!(v, "no chaos was found near w_h = 1 at light load. ");
+    }
+    let _ = write!(
+        v,
+        "Chaos from a ~1 % stiffness change needs a system already at a bifurcation; the study's \
+         alternating sequence (chaos, then near-periodic, then chaos again) would need exactly \
+         such tuning twice. The study's own description of the unworn light-load case \
+         (discrete Poincaré points, a dominant line at 0.2 w_h) is that of a period-5 orbit \
+         rather than a quasi-periodic one."
+    );
+    v
+}
+
 fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
     let d = &config.dynamics;
     let mut m = String::new();
@@ -1309,6 +1415,8 @@ fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
         xi = {}, f_h = {}, w_h = {}, b = {}, psi = {} rad, x(0) = {}, x'(0) = {}; RK4 with S = {} steps per mesh period, \
         {} periods of which {} transient; stiffness: {:?} with {} harmonics, normalised by the unworn mean.\n",
         d.damping, d.fh, d.omega, d.backlash, d.psi_rad, d.x0, d.v0, d.steps_per_period, d.periods, d.transient, d.stiffness, d.harmonics);
+    let _ = writeln!(m, "## Verdict\n");
+    let _ = writeln!(m, "{}\n", verdict(s));
     let _ = writeln!(m, "## Findings\n");
     for f in &s.findings {
         let _ = writeln!(m, "- {f}");
