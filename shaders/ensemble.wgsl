@@ -73,6 +73,9 @@ struct Dispatch {
     series_len: u32,       // ssp * series_periods
     init: u32,             // 1 on the first dispatch of a batch: start from (x0, v0)
     bound: T,              // divergence bound on |x| and |v|
+    tangent_tiny: T,       // a tangent with max(|dx|, |dv|) below this is rescaled ...
+    tangent_big: T,        // ... by this power of two (rk4::tangent_scale_limits) ...
+    tangent_ln_big: T,     // ... and ln of it leaves the period's ln n once per rescaling
 }
 
 // Marks a workgroup whose lanes use more than one stiffness table.
@@ -232,6 +235,7 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
         var k0 = last.k2;
         var g0 = madd(p.fh_w2, last.c2, p.load);
         var sample = 0u;
+        var rescales = V(0.0);
         for (var block = 0u; block < s_steps; block = block + stride) {
             if (in_series) {
                 series[series_base + sample] = x;
@@ -282,6 +286,14 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
                     let sdv = twice_plus(da2 + da3, da1) + da4;
                     dx = madd(h6, sdx, dx);
                     dv = madd(h6, sdv, dv);
+                    // rk4::tangent_rescale after every 8th step of the period: keeps a fast-
+                    // decaying tangent out of the subnormal range; exact (a power of two).
+                    if (m % 8u == 7u) {
+                        let small = max(abs(dx), abs(dv)) < V(d.tangent_tiny);
+                        dx = select(dx, dx * V(d.tangent_big), small);
+                        dv = select(dv, dv * V(d.tangent_big), small);
+                        rescales = rescales + select(V(0.0), V(1.0), small);
+                    }
                 }
 
                 let sx = twice_plus(v2 + v3, v) + v4;
@@ -308,7 +320,8 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
             dx = dx / norm;
             dv = dv / norm;
             if (period >= d.transient) {
-                log_sum = log_sum + ln_t(norm);
+                // rk4::tangent_log_norm: ln(n) exactly when never rescaled (x - 0 = x).
+                log_sum = log_sum + (ln_t(norm) - rescales * V(d.tangent_ln_big));
             }
         }
         status = select(status, V(1.0), bad);

@@ -217,3 +217,45 @@ fn a_period_longer_than_the_software_loop_limit_is_refused_there() {
         }
     }
 }
+
+#[test]
+fn a_strongly_damped_tangent_is_rescaled_not_lost() {
+    // The CPU path's case (tests/cpu_backend.rs): overdamped linear oscillator, xi = 1.25,
+    // kbar = 1, b = 0, w_h = 0.02, S = 512. The slow mode decays by e^-157 per period, beyond
+    // f32's normal range; the shader rescales the tangent by a power of two after every 8th
+    // step like `rk4::tangent_rescale`, so the trajectory finishes and its exponent per unit
+    // tau is RK4's amplification ln P(-0.5 h) / h, P(z) = 1 + z + z^2/2 + z^3/6 + z^4/24.
+    use gearwear::dynamics::{IntegrationSettings, StiffnessNodes};
+    let s = 512u32;
+    let h = std::f64::consts::TAU / 0.02 / s as f64;
+    let z = -0.5 * h;
+    let expected = (1.0 + z + z * z / 2.0 + z.powi(3) / 6.0 + z.powi(4) / 24.0).ln() / h;
+    for (precision, tol) in [(Precision::F32, 1e-5), (Precision::F64, 1e-10)] {
+        let set = IntegrationSettings {
+            steps_per_period: s,
+            periods: 40,
+            transient: 5,
+            poincare_points: 5,
+            series_samples_per_period: 0,
+            series_periods: 0,
+            lyapunov: true,
+            precision,
+            divergence_bound: 1e6,
+        };
+        let params = TrajectoryParams {
+            damping: 1.25,
+            omega: 0.02,
+            backlash: 0.0,
+            ..TrajectoryParams::study_light_load()
+        };
+        let p =
+            EnsembleProblem::single(set, 0.0, StiffnessNodes::constant(s, 1.0).unwrap(), params);
+        let g = gpu_f64(GpuOptions::default()).solve(&p, &|_| {}).unwrap();
+        assert_eq!(g.status[0], TrajectoryStatus::Finished, "{precision}");
+        let per_tau = g.lyapunov_per_period(0).unwrap() / params.mesh_period_tau();
+        assert!(
+            (per_tau - expected).abs() < tol,
+            "{precision}: lambda {per_tau} vs {expected}"
+        );
+    }
+}

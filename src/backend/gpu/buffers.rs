@@ -51,7 +51,7 @@ pub const TRAJECTORY_FIELDS: usize = 9;
 pub const STATE_FIELDS: usize = 6;
 
 /// Bytes of the `Dispatch` uniform (12 u32 and one scalar, padded).
-pub const DISPATCH_BYTES: usize = 64;
+pub const DISPATCH_BYTES: usize = 96;
 
 /// Workgroup-table entry of a workgroup whose lanes use different stiffness tables.
 pub const MIXED: u32 = u32::MAX;
@@ -188,6 +188,13 @@ pub struct DispatchUniform {
     pub init: u32,
     /// Divergence bound on `|x|`, `|v|`.
     pub bound: f64,
+    /// A tangent with `max(|dx|, |dv|)` below this is rescaled within the period
+    /// (`crate::dynamics::rk4::tangent_scale_limits`, the CPU path's rule).
+    pub tangent_tiny: f64,
+    /// The rescaling factor, `1 / tangent_tiny` (a power of two).
+    pub tangent_big: f64,
+    /// `ln(tangent_big)`, taken out of the period's `ln n` once per rescaling.
+    pub tangent_ln_big: f64,
 }
 
 impl DispatchUniform {
@@ -211,6 +218,9 @@ impl DispatchUniform {
             out.extend_from_slice(&u.to_le_bytes());
         }
         push::<T>(&mut out, self.bound);
+        push::<T>(&mut out, self.tangent_tiny);
+        push::<T>(&mut out, self.tangent_big);
+        push::<T>(&mut out, self.tangent_ln_big);
         out.resize(DISPATCH_BYTES, 0);
         out
     }
@@ -435,6 +445,9 @@ mod tests {
             series_len: 0,
             init: 1,
             bound: 1e6,
+            tangent_tiny: 2f64.powi(-500),
+            tangent_big: 2f64.powi(500),
+            tangent_ln_big: 500.0 * std::f64::consts::LN_2,
         };
         let b = u.pack::<f64>();
         assert_eq!(b.len(), DISPATCH_BYTES);

@@ -312,6 +312,15 @@ impl GpuBackend {
         let s = &problem.settings;
         let ssp = s.series_samples_per_period;
         let (pipe, bufs, bind, ppd) = (run.pipe, run.bufs, run.bind, run.periods_per_dispatch);
+        // The CPU path's tangent rescaling rule with f32's limits (2^-60) in both precisions:
+        // the shader's `ln_t` reads the norm's exponent through an f32 conversion, so the
+        // tangent must stay inside f32's range in the f64 shader too. The scaling is by a power
+        // of two, so the state and tangent bits equal the CPU's; only the log sum of a
+        // rescaled period can differ by rounding.
+        let (tiny, big, ln_big) = {
+            let (t, b, l) = crate::dynamics::rk4::tangent_scale_limits::<f32>();
+            (t as f64, b as f64, l)
+        };
         let workgroups = run.groups.div_ceil(pipe.variant.workgroup_size);
         let mut pending: Option<(wgpu::SubmissionIndex, u32)> = None;
         let mut begin = 0u32;
@@ -335,6 +344,9 @@ impl GpuBackend {
                 series_len: s.series_len() as u32,
                 init: (begin == 0) as u32,
                 bound: s.divergence_bound,
+                tangent_tiny: tiny,
+                tangent_big: big,
+                tangent_ln_big: ln_big,
             };
             self.ctx
                 .queue
