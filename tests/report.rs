@@ -70,3 +70,14 @@ fn plot_renders_svg_with_labels_and_skips_non_finite() {
         .unwrap();
     assert!(log.contains("Spectrum"));
 }
+
+#[test]
+fn tick_labels_are_compact() {
+    use gearwear::report::plot::tick_label;
+    assert_eq!(tick_label(0.0), "0");
+    assert_eq!(tick_label(0.25), "0.25");
+    assert_eq!(tick_label(2.0), "2");
+    assert_eq!(tick_label(1.5e6), "1.5e6");
+    assert_eq!(tick_label(1e7), "1e7");
+    assert_eq!(tick_label(-2e-4), "-2e-4");
+}

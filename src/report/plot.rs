@@ -194,6 +194,7 @@ impl Plot {
                 .configure_mesh()
                 .x_desc(&self.x_label)
                 .y_desc(&self.y_label)
+                .x_label_formatter(&|v| tick_label(*v))
                 .y_label_formatter(&|v| format!("{v:.1e}"))
                 .draw()?;
             self.draw_series(&mut chart)
@@ -203,6 +204,8 @@ impl Plot {
                 .configure_mesh()
                 .x_desc(&self.x_label)
                 .y_desc(&self.y_label)
+                .x_label_formatter(&|v| tick_label(*v))
+                .y_label_formatter(&|v| tick_label(*v))
                 .draw()?;
             self.draw_series(&mut chart)
         }
@@ -251,5 +254,27 @@ impl Plot {
                 .draw()?;
         }
         Ok(())
+    }
+}
+
+/// A compact tick label: `0`, `0.25`, `1.5e6`, `2e-4` (no `1000000.0`).
+pub fn tick_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-3..1e5).contains(&a) {
+        let s = format!("{v:.2e}");
+        // 1.50e6 -> 1.5e6, 2.00e-4 -> 2e-4
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let m = m.trim_end_matches('0').trim_end_matches('.');
+                format!("{m}e{e}")
+            }
+            None => s,
+        }
+    } else {
+        let s = format!("{v:.4}");
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
     }
 }
