@@ -13,48 +13,15 @@
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use gearwear::backend::cpu::{CpuBackend, SimdLevel};
 use gearwear::backend::Backend;
-use gearwear::config::Config;
-use gearwear::dynamics::{
-    EnsembleProblem, IntegrationSettings, Precision, StiffnessNodes, TrajectoryParams,
-};
-use gearwear::fourier::FourierSeries;
+use gearwear::dynamics::{EnsembleProblem, Precision};
 
-const S: u32 = 128;
+mod common;
+use common::{PERIODS, S};
+
 const TRAJECTORIES: usize = 16384;
-const PERIODS: u32 = 200;
-
-/// The study pair's unworn mesh stiffness (potential-energy method), its first 10 harmonics.
-fn hcr_series() -> FourierSeries {
-    gearwear::stiffness::unworn(&Config::default())
-        .expect("the default pair is valid")
-        .fourier(10)
-}
 
 fn problem(precision: Precision, lyapunov: bool) -> EnsembleProblem {
-    let series = hcr_series();
-    let nodes = StiffnessNodes::from_fn(S, |y| series.eval(y)).expect("positive stiffness");
-    let trajectories = (0..TRAJECTORIES)
-        .map(|i| TrajectoryParams {
-            load: 0.02 + 0.08 * i as f64 / (TRAJECTORIES - 1) as f64,
-            ..TrajectoryParams::study_light_load()
-        })
-        .collect();
-    EnsembleProblem {
-        settings: IntegrationSettings {
-            steps_per_period: S,
-            periods: PERIODS,
-            transient: 100,
-            poincare_points: 100,
-            series_samples_per_period: 0,
-            series_periods: 0,
-            lyapunov,
-            precision,
-            divergence_bound: 1e6,
-        },
-        psi_rad: 0.0,
-        stiffness: vec![nodes],
-        trajectories,
-    }
+    common::workload(TRAJECTORIES, precision, lyapunov)
 }
 
 fn bench(c: &mut Criterion) {

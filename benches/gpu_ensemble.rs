@@ -1,4 +1,5 @@
-//! GPU ensemble throughput on the workload: S = 128, a 10-harmonic stiffness series,
+//! GPU ensemble throughput on the workload (`benches/common`, the same problem as the
+//! CPU bench): S = 128, the study pair's 10-harmonic stiffness series,
 //! 16384 trajectories with loads spread over [0.02, 0.10], 200 mesh periods (100 transient,
 //! 100 Poincaré points, no series); f32 and f64, with and without the Lyapunov tangent.
 //! Criterion reports elements/s = trajectory-steps/s. The adapter is printed first.
@@ -15,13 +16,10 @@ use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Through
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::{GpuBackend, GpuOptions};
 use gearwear::backend::Backend;
-use gearwear::dynamics::{
-    EnsembleProblem, IntegrationSettings, Precision, StiffnessNodes, TrajectoryParams,
-};
-use gearwear::fourier::FourierSeries;
+use gearwear::dynamics::{EnsembleProblem, Precision};
 
-const S: u32 = 128;
-const PERIODS: u32 = 200;
+mod common;
+use common::{PERIODS, S};
 
 fn trajectories() -> usize {
     std::env::var("GEARWEAR_BENCH_TRAJECTORIES")
@@ -34,54 +32,8 @@ fn flag(name: &str) -> bool {
     std::env::var(name).is_ok_and(|v| v != "0")
 }
 
-/// A high-contact-ratio-like stiffness: three pairs in contact over 30 % of the mesh period,
-/// two over the rest, a 30 % jump between them, mean 1; its first 10 Fourier harmonics
-/// (rectangular wave of duty 0.3: `cos_i = A sin(2 pi i d) / (pi i)`,
-/// `sin_i = A (1 - cos(2 pi i d)) / (pi i)`) — the same curve as `benches/cpu_ensemble.rs`.
-fn hcr_series() -> FourierSeries {
-    let (amp, duty) = (0.3_f64, 0.3_f64);
-    let h = 10;
-    let arg = |i: usize| std::f64::consts::TAU * i as f64 * duty;
-    let den = |i: usize| std::f64::consts::PI * i as f64;
-    FourierSeries {
-        harmonics: h,
-        a0: 1.0,
-        cos: (1..=h).map(|i| amp * arg(i).sin() / den(i)).collect(),
-        sin: (1..=h)
-            .map(|i| amp * (1.0 - arg(i).cos()) / den(i))
-            .collect(),
-        rms_error: 0.0,
-        max_error: 0.0,
-        mean_n_per_m: None,
-    }
-}
-
 fn problem(precision: Precision, lyapunov: bool) -> EnsembleProblem {
-    let series = hcr_series();
-    let nodes = StiffnessNodes::from_fn(S, |y| series.eval(y)).expect("positive stiffness");
-    let n = trajectories();
-    let trajectories = (0..n)
-        .map(|i| TrajectoryParams {
-            load: 0.02 + 0.08 * i as f64 / (n.max(2) - 1) as f64,
-            ..TrajectoryParams::study_light_load()
-        })
-        .collect();
-    EnsembleProblem {
-        settings: IntegrationSettings {
-            steps_per_period: S,
-            periods: PERIODS,
-            transient: 100,
-            poincare_points: 100,
-            series_samples_per_period: 0,
-            series_periods: 0,
-            lyapunov,
-            precision,
-            divergence_bound: 1e6,
-        },
-        psi_rad: 0.0,
-        stiffness: vec![nodes],
-        trajectories,
-    }
+    common::workload(trajectories(), precision, lyapunov)
 }
 
 fn open(options: GpuOptions) -> GpuBackend {

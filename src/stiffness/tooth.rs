@@ -365,16 +365,12 @@ pub fn pair_stiffness(
     }
 }
 
-/// Only the total pair stiffness (cheaper than [`pair_stiffness`]), N/m.
+/// Only the total pair stiffness, N/m (the `total_n_per_m` of [`pair_stiffness`]).
 pub fn pair_stiffness_total(
     pair: &GearPair,
     s_m: f64,
     wear: Option<[&ToothWear; 2]>,
     panels: usize,
 ) -> f64 {
-    let el = Elastic::of(pair);
-    let (r1, r2) = pair.rolls_at(s_m);
-    let c1 = tooth_compliance(&pair.driving, el, r1, wear.map(|w| w[0]), panels);
-    let c2 = tooth_compliance(&pair.driven, el, r2, wear.map(|w| w[1]), panels);
-    1.0 / (1.0 / hertz_stiffness(el) + c1.total() + c2.total())
+    pair_stiffness(pair, s_m, wear, panels).total_n_per_m
 }

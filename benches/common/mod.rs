@@ -1,0 +1,44 @@
+//! The benchmark workload shared by the CPU and GPU ensemble benches (issues 3 and 4), so both
+//! measure the same problem: S = 128, the study pair's unworn 10-harmonic stiffness series,
+//! `n` trajectories with loads spread over [0.02, 0.10], 200 mesh periods (100 transient,
+//! 100 Poincaré points, no series).
+
+use gearwear::config::Config;
+use gearwear::dynamics::{
+    EnsembleProblem, IntegrationSettings, Precision, StiffnessNodes, TrajectoryParams,
+};
+
+/// RK4 steps per mesh period.
+pub const S: u32 = 128;
+/// Mesh periods integrated.
+pub const PERIODS: u32 = 200;
+
+/// The workload with `n` trajectories.
+pub fn workload(n: usize, precision: Precision, lyapunov: bool) -> EnsembleProblem {
+    let series = gearwear::stiffness::unworn(&Config::default())
+        .expect("the default pair is valid")
+        .fourier(10);
+    let nodes = StiffnessNodes::from_fn(S, |y| series.eval(y)).expect("positive stiffness");
+    let trajectories = (0..n)
+        .map(|i| TrajectoryParams {
+            load: 0.02 + 0.08 * i as f64 / (n.max(2) - 1) as f64,
+            ..TrajectoryParams::study_light_load()
+        })
+        .collect();
+    EnsembleProblem {
+        settings: IntegrationSettings {
+            steps_per_period: S,
+            periods: PERIODS,
+            transient: 100,
+            poincare_points: 100,
+            series_samples_per_period: 0,
+            series_periods: 0,
+            lyapunov,
+            precision,
+            divergence_bound: 1e6,
+        },
+        psi_rad: 0.0,
+        stiffness: vec![nodes],
+        trajectories,
+    }
+}
