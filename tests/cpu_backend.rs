@@ -67,6 +67,7 @@ fn mixed_problem(precision: Precision, lyapunov: bool) -> EnsembleProblem {
         model: gearwear::dynamics::ModelKind::Study,
         tables: vec![hcr(s, 1.0).into(), hcr(s, 0.93).into(), hcr(s, 0.85).into()],
         trajectories,
+        initial_states: None,
     }
 }
 
@@ -349,6 +350,7 @@ fn divergence_is_contained_and_zeroed() {
                 StiffnessNodes::constant(8, 1e4).unwrap().into(),
             ],
             trajectories: vec![good, blow, good, big],
+            initial_states: None,
         };
         for be in [CpuBackend::new(), CpuBackend::scalar()] {
             let sol = solve(&be, &p);

@@ -49,6 +49,7 @@ fn the_eight_study_cases_get_the_same_class_on_both_backends() {
             settings,
             psi_rad: 0.0,
             trajectories,
+            initial_states: None,
         };
         let g = gpu.solve(&problem, &|_| {}).unwrap();
         let c = CpuBackend::new().solve(&problem, &|_| {}).unwrap();

@@ -107,6 +107,7 @@ fn sweep(
         psi_rad: 0.0,
         tables,
         trajectories,
+        initial_states: None,
     }
 }
 
@@ -506,4 +507,103 @@ fn mdof_section_round_trips_without_nulls() {
     let text = Config::default().to_commented_toml();
     let again: Config = toml::from_str(&text).unwrap();
     assert_eq!(again, Config::default());
+}
+
+/// `problem` with `periods` mesh periods, none discarded, its last `points` sections kept.
+fn resettled(problem: &EnsembleProblem, periods: u32, points: u32) -> EnsembleProblem {
+    let mut p = problem.clone();
+    p.settings.periods = periods;
+    p.settings.transient = periods - points;
+    p.settings.poincare_points = points;
+    p.settings.series_periods = 0;
+    p.settings.series_samples_per_period = 0;
+    p.settings.lyapunov = false;
+    p
+}
+
+#[test]
+fn a_chain_of_solves_carrying_the_whole_state_is_one_long_solve_bit_for_bit() {
+    // The phase tables and the forcing are tabulated per mesh period and time is never
+    // accumulated, so restarting at a period boundary from the final state repeats the long
+    // run's arithmetic exactly: the 10-dimensional state (bearings, shafts) carries over.
+    let mp = study_system(six_dof()).model_params();
+    for precision in [Precision::F64, Precision::F32] {
+        let base = sweep(ModelKind::Mdof, mp, precision, 96, 2, 1);
+        let long = resettled(&base, 60, 30);
+        let first = resettled(&base, 30, 1);
+        let cpu = CpuBackend::new();
+        let l = cpu.solve(&long, &|_| {}).unwrap();
+        let a = cpu.solve(&first, &|_| {}).unwrap();
+        let mut second = resettled(&base, 30, 30);
+        second.initial_states = Some(a.final_state.concat());
+        // The bearings and shafts have moved: the given state is not the model's rest state.
+        assert!(a
+            .final_state
+            .iter()
+            .any(|y| y[2..].iter().any(|v| *v != 0.0)));
+        let b = cpu.solve(&second, &|_| {}).unwrap();
+        assert_eq!(l.poincare, b.poincare, "{precision}: chained vs long");
+        assert_eq!(l.final_state, b.final_state, "{precision}");
+        let s = CpuBackend::scalar().solve(&second, &|_| {}).unwrap();
+        assert_eq!(s.poincare, b.poincare, "{precision}: scalar path");
+        if precision == Precision::F32 {
+            let g = gpu(GpuOptions::default()).solve(&second, &|_| {}).unwrap();
+            assert_eq!(g.poincare, b.poincare, "GPU f32 honours the given states");
+        }
+    }
+}
+
+#[test]
+fn given_initial_states_are_checked_naming_the_component() {
+    let mp = study_system(six_dof()).model_params();
+    let mut p = resettled(&sweep(ModelKind::Mdof, mp, Precision::F64, 4, 2, 1), 4, 2);
+    p.initial_states = Some(vec![0.0; 4 * 2]);
+    let e = p.validate().unwrap_err().to_string();
+    assert!(
+        e.contains("initial_states") && e.contains("40 values"),
+        "{e}"
+    );
+    let mut y = vec![0.0; 40];
+    y[13] = f64::NAN;
+    p.initial_states = Some(y);
+    let e = p.validate().unwrap_err().to_string();
+    assert!(e.contains("initial_states[1]."), "{e}");
+    assert!(CpuBackend::new().solve(&p, &|_| {}).is_err());
+}
+
+#[test]
+fn response_chains_of_the_mdof_model_carry_its_whole_state() {
+    use gearwear::response::{response, ResponseSpec, SweptParam};
+    let spec = |model, mp| ResponseSpec {
+        model,
+        tables: vec![pair_table(128, 0.1)],
+        psi_rad: 0.0,
+        param: SweptParam::Omega,
+        values: vec![0.8, 0.9, 1.0, 1.1],
+        chains: vec![TrajectoryParams {
+            model_params: mp,
+            load: 0.08,
+            ..TrajectoryParams::study_light_load()
+        }],
+        settings: {
+            let mut s = settings(Precision::F64, 60, 30, 30);
+            s.series_samples_per_period = 32;
+            s.series_periods = 30;
+            s
+        },
+    };
+    let cpu = CpuBackend::new();
+    let rigid = study_system(MdofConfig::rigid()).model_params();
+    let pw = response(&spec(ModelKind::Pairwise, [0.0; 16]), &cpu).unwrap();
+    let md = response(&spec(ModelKind::Mdof, rigid), &cpu).unwrap();
+    assert_eq!(pw.steps.len(), 8);
+    for (a, b) in pw.steps.iter().zip(&md.steps) {
+        assert_eq!((a.rms, a.peak_to_peak), (b.rms, b.peak_to_peak));
+        assert_eq!(a.class, b.class);
+    }
+    // On bearings the response differs (the mesh deflection sees the bearings' compliance).
+    let soft = study_system(six_dof()).model_params();
+    let md = response(&spec(ModelKind::Mdof, soft), &cpu).unwrap();
+    assert!(pw.steps.iter().zip(&md.steps).any(|(a, b)| a.rms != b.rms));
+    assert!(md.steps.iter().all(|s| s.rms.is_finite() && s.rms > 0.0));
 }

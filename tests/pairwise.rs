@@ -288,6 +288,7 @@ fn pairwise_sweep(precision: Precision, periods: u32, transient: u32) -> Ensembl
         psi_rad: 0.0,
         tables,
         trajectories,
+        initial_states: None,
     }
 }
 

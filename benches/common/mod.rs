@@ -41,6 +41,7 @@ pub fn workload(n: usize, precision: Precision, lyapunov: bool) -> EnsembleProbl
         model: gearwear::dynamics::ModelKind::Study,
         tables: vec![nodes.into()],
         trajectories,
+        initial_states: None,
     }
 }
 

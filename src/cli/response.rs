@@ -100,28 +100,28 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     }
     let mut tables = Vec::new();
     for &n in &cycles {
-        let curve =
-            match model {
-                ModelKind::Study => {
-                    trajectory::study_stiffness(&config, n, d.stiffness, d.harmonics)?.0
-                }
-                ModelKind::Pairwise => trajectory::pairwise_stiffness(&config, n)?.0,
-                ModelKind::Mdof => return Err(Error::invalid(
-                    "--model",
-                    "mdof",
-                    "study or pairwise (a response chain carries the state x, x' from value to \
-                     value; the multi-degree-of-freedom state is not carried yet)",
-                )
-                .into()),
-            };
+        let curve = match model {
+            ModelKind::Study => {
+                trajectory::study_stiffness(&config, n, d.stiffness, d.harmonics)?.0
+            }
+            // The multi-DOF model reads the pair-wise tables; its chains carry the whole
+            // state (gear rotations, bearing translations, shafts) from value to value.
+            ModelKind::Pairwise | ModelKind::Mdof => trajectory::pairwise_stiffness(&config, n)?.0,
+        };
         tables.push(curve.table(s)?);
     }
+    let model_params = if model == ModelKind::Mdof {
+        gearwear::dynamics::lumped::LumpedSystem::from_config(&config)?.model_params()
+    } else {
+        [0.0; gearwear::dynamics::params::MODEL_PARAMS]
+    };
     let mut chains = Vec::new();
     for &load in &loads {
         for k in 0..cycles.len() {
             let p = TrajectoryParams {
                 load,
                 stiffness_index: k as u32,
+                model_params,
                 ..d.params()
             };
             p.validate(tables.len())?;

@@ -157,6 +157,13 @@ pub struct EnsembleProblem {
     pub tables: Vec<PhaseTable>,
     /// The trajectories; `stiffness_index` points into `tables`.
     pub trajectories: Vec<TrajectoryParams>,
+    /// Whole-state initial conditions, `dim` values per trajectory in trajectory order
+    /// (nondimensional, the model's [`super::model::Model::STATE_NAMES`] order), for chains
+    /// that carry a state from one solve to the next (`response`) and for initial-state grids
+    /// of models with more than two states (`basins`). `None`: every trajectory starts from
+    /// its model's `initial_state(params)` (`x0`, `v0` and the model's rest state).
+    #[serde(default)]
+    pub initial_states: Option<Vec<f64>>,
 }
 
 impl EnsembleProblem {
@@ -193,7 +200,17 @@ impl EnsembleProblem {
                 stiffness_index: 0,
                 ..params
             }],
+            initial_states: None,
         }
+    }
+
+    /// The given initial state of trajectory `i` (`dim` values), or `None` when the problem
+    /// leaves it to the model (see [`Self::initial_states`]).
+    pub fn initial_state_of(&self, i: usize) -> Option<&[f64]> {
+        let d = self.dim();
+        self.initial_states
+            .as_deref()
+            .map(|v| &v[i * d..(i + 1) * d])
     }
 
     /// Number of trajectories.
@@ -230,6 +247,37 @@ impl EnsembleProblem {
         }
         for t in &self.trajectories {
             t.validate(self.tables.len())?;
+        }
+        if let Some(y0) = &self.initial_states {
+            let want = self.len() * self.dim();
+            if y0.len() != want {
+                return Err(Error::invalid(
+                    "initial_states",
+                    format!("{} values", y0.len()),
+                    format!(
+                        "{want} values ({} trajectories x {} states of the {} model)",
+                        self.len(),
+                        self.dim(),
+                        self.model.name()
+                    ),
+                ));
+            }
+            let bound = self.settings.divergence_bound;
+            if let Some((k, v)) = y0
+                .iter()
+                .enumerate()
+                .find(|(_, v)| !(v.is_finite() && v.abs() < bound))
+            {
+                return Err(Error::invalid(
+                    format!(
+                        "initial_states[{}].{}",
+                        k / self.dim(),
+                        self.model.state_names()[k % self.dim()]
+                    ),
+                    v,
+                    format!("finite and below the divergence bound {bound} in magnitude"),
+                ));
+            }
         }
         Ok(())
     }

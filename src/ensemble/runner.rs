@@ -400,6 +400,7 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
         psi_rad: spec.psi_rad,
         tables: s.wear.tables.clone(),
         trajectories: Vec::new(),
+        initial_states: None,
     };
     let mut computed = 0u64;
     let mut done = 0u64;

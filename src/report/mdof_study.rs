@@ -153,6 +153,7 @@ pub fn mdof_study(
             psi_rad: config.dynamics.psi_rad,
             tables: vec![table.clone()],
             trajectories,
+            initial_states: None,
         };
         let sol = backend.solve(&prob, &|_| {})?;
         let n = omegas.len();

@@ -279,6 +279,7 @@ pub fn pairwise_dynamics(
             psi_rad: c.dynamics.psi_rad,
             tables: tables.into_iter().map(|t| t.1).collect(),
             trajectories,
+            initial_states: None,
         };
         if !prob.tables.is_empty() {
             let sol = backend.solve(&prob, &|_| {})?;

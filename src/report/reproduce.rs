@@ -596,6 +596,7 @@ fn wear_bifurcations(
         psi_rad: d.psi_rad,
         tables: stiffness.into_iter().map(PhaseTable::from).collect(),
         trajectories: trajs,
+        initial_states: None,
     };
     let sol = backend.solve(&prob, &|_| {})?;
     let mut bif_wear = Vec::new();
@@ -654,6 +655,7 @@ fn omega_bifurcations(
         psi_rad: d.psi_rad,
         tables: vec![unworn_nodes.into()],
         trajectories: trajs,
+        initial_states: None,
     };
     let sol_w = backend.solve(&prob_w, &|_| {})?;
     let mut bif_omega = Vec::new();
@@ -763,6 +765,7 @@ fn initial_state_check(
         psi_rad: d.psi_rad,
         tables: stiffness.into_iter().map(PhaseTable::from).collect(),
         trajectories: trajs,
+        initial_states: None,
     };
     let sol = CpuBackend::new().solve(&prob, &|_| {})?;
     let labels: Vec<String> = (0..prob.len())

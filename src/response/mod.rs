@@ -133,13 +133,6 @@ impl ResponseSpec {
                 "recorded periods (periods - transient >= 1) and a recorded series",
             ));
         }
-        if self.model.dim() != 2 {
-            return Err(Error::invalid(
-                "--model",
-                self.model,
-                "a model whose state is (x, x') (the chains carry x0, v0 from value to value)",
-            ));
-        }
         Ok(())
     }
 }
@@ -234,19 +227,20 @@ pub fn response(spec: &ResponseSpec, backend: &dyn Backend) -> Result<ResponseRe
             Direction::Up => (0..spec.values.len()).collect(),
             Direction::Down => (0..spec.values.len()).rev().collect(),
         };
-        let mut state: Vec<[f64; 2]> = spec.chains.iter().map(|c| [c.x0, c.v0]).collect();
+        // Each chain's whole state (any model dimension), carried from value to value.
+        let start: Vec<Vec<f64>> = spec
+            .chains
+            .iter()
+            .map(|c| spec.model.initial_state(c))
+            .collect();
+        let mut state = start.clone();
         for &k in &order {
             let v = spec.values[k];
             let trajectories: Vec<TrajectoryParams> = spec
                 .chains
                 .iter()
-                .zip(&state)
-                .map(|(c, s)| {
-                    let mut p = TrajectoryParams {
-                        x0: s[0],
-                        v0: s[1],
-                        ..*c
-                    };
+                .map(|c| {
+                    let mut p = *c;
                     spec.param.set(&mut p, v);
                     p
                 })
@@ -257,6 +251,7 @@ pub fn response(spec: &ResponseSpec, backend: &dyn Backend) -> Result<ResponseRe
                 psi_rad: spec.psi_rad,
                 tables: spec.tables.clone(),
                 trajectories,
+                initial_states: Some(state.concat()),
             };
             let sol = backend.solve(&problem, &|_| {})?;
             for (i, carried) in state.iter_mut().enumerate() {
@@ -264,9 +259,9 @@ pub fn response(spec: &ResponseSpec, backend: &dyn Backend) -> Result<ResponseRe
                 steps.push(ResponseStep { chain: i, ..st });
                 *carried = if sol.status[i] == TrajectoryStatus::Diverged {
                     // A diverged chain restarts from its initial state at the next value.
-                    [spec.chains[i].x0, spec.chains[i].v0]
+                    start[i].clone()
                 } else {
-                    [sol.final_state[i][0], sol.final_state[i][1]]
+                    sol.final_state[i].clone()
                 };
             }
         }

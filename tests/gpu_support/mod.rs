@@ -69,6 +69,7 @@ pub fn load_sweep(
         model: gearwear::dynamics::ModelKind::Study,
         tables: states.into_iter().map(Into::into).collect(),
         trajectories,
+        initial_states: None,
     }
 }
 

@@ -156,9 +156,10 @@ pub(crate) fn dispatch<M: Model, R: Real, K: PhaseSource<M, R>, const L: usize>(
 
 /// Integrate every trajectory in blocks of [`LANES`]; records in the input order.
 /// `level` must be supported by this CPU (callers check [`SimdLevel::is_supported`]).
-pub(crate) fn solve<M: Model, R: Real>(
+pub(crate) fn solve<'a, M: Model, R: Real>(
     prep: &Prepared<R>,
     trajectories: &[TrajectoryParams],
+    starts: &(dyn Fn(usize) -> Option<&'a [f64]> + Sync),
     level: SimdLevel,
     progress: Progress,
 ) -> Vec<TrajectoryRecord> {
@@ -172,7 +173,8 @@ pub(crate) fn solve<M: Model, R: Real>(
         .par_chunks(LANES)
         .map(|idx| {
             let lanes: Vec<&TrajectoryParams> = idx.iter().map(|&i| &trajectories[i]).collect();
-            let mut block = Block::<M, R, LANES>::new(&lanes, steps);
+            let y0: Vec<Option<&[f64]>> = idx.iter().map(|&i| starts(i)).collect();
+            let mut block = Block::<M, R, LANES>::new(&lanes, &y0, steps);
             let mut records: Vec<TrajectoryRecord> = idx
                 .iter()
                 .map(|_| TrajectoryRecord::zeroed(prep.settings, prep.dim))

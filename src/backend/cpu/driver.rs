@@ -109,6 +109,18 @@ fn scatter<R: Real, A: SVec<[R; L]>, B: SVec<Pack<R, W>>, const L: usize, const 
     }
 }
 
+/// The state a trajectory starts from: the given whole state, else the model's
+/// `initial_state` of its parameters.
+pub(crate) fn start_state<M: Model>(p: &TrajectoryParams, given: Option<&[f64]>) -> M::State<f64> {
+    let mut y0 = M::initial_state(p);
+    if let Some(g) = given {
+        for (k, v) in g.iter().enumerate().take(M::State::<f64>::LEN) {
+            y0[k] = *v;
+        }
+    }
+    y0
+}
+
 /// Structure-of-arrays state and constants of one block of `L` lanes.
 pub(crate) struct Block<M: Model, R: Real, const L: usize> {
     /// Real trajectories in the block (the rest of the lanes repeat the last one).
@@ -120,8 +132,10 @@ pub(crate) struct Block<M: Model, R: Real, const L: usize> {
 }
 
 impl<M: Model, R: Real, const L: usize> Block<M, R, L> {
-    /// A block of `lanes.len() <= L` trajectories at `S` steps per period.
-    pub fn new(lanes: &[&TrajectoryParams], steps: u32) -> Self {
+    /// A block of `lanes.len() <= L` trajectories at `S` steps per period, each starting from
+    /// its given whole state (`starts[i]`, when the problem gives one) or from the model's
+    /// `initial_state`.
+    pub fn new(lanes: &[&TrajectoryParams], starts: &[Option<&[f64]>], steps: u32) -> Self {
         let z = [R::ZERO; L];
         let mut b: Block<M, R, L> = Block {
             n_real: lanes.len(),
@@ -137,8 +151,9 @@ impl<M: Model, R: Real, const L: usize> Block<M, R, L> {
         let d0 = M::initial_tangent();
         for i in 0..L {
             // Padding lanes repeat the last real trajectory; their results are discarded.
-            let t = lanes[i.min(lanes.len() - 1)];
-            let y0 = M::initial_state(t);
+            let r = i.min(lanes.len() - 1);
+            let t = lanes[r];
+            let y0 = start_state::<M>(t, starts.get(r).copied().flatten());
             for k in 0..M::State::<R>::LEN {
                 b.y[k][i] = R::from_f64(y0[k]);
                 b.d[k][i] = R::from_f64(d0[k]);

@@ -11,6 +11,7 @@ mod pack;
 mod scalar;
 
 pub use blocked::SimdLevel;
+pub(crate) use driver::start_state;
 
 use super::{Backend, EnsembleSolution, Progress, TrajectoryStatus};
 use crate::dynamics::model::{MdofModel, Model, PairwiseModel, StudyModel};
@@ -211,9 +212,11 @@ fn solve_model<M: Model, R: Real>(
     progress: Progress,
 ) -> EnsembleSolution {
     let prep = Prepared::<R>::new(problem);
+    let starts = |i: usize| problem.initial_state_of(i);
+    let t = &problem.trajectories;
     let records = match path {
-        CpuPath::Scalar => scalar::solve::<M, R>(&prep, &problem.trajectories, level, progress),
-        CpuPath::Blocked => blocked::solve::<M, R>(&prep, &problem.trajectories, level, progress),
+        CpuPath::Scalar => scalar::solve::<M, R>(&prep, t, &starts, level, progress),
+        CpuPath::Blocked => blocked::solve::<M, R>(&prep, t, &starts, level, progress),
     };
     assemble(&problem.settings, prep.dim, records)
 }

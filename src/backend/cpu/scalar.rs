@@ -15,9 +15,10 @@ use std::sync::atomic::AtomicU64;
 /// Integrate every trajectory, results in the input order. `level` picks the instruction set
 /// the loop is compiled for (so that f64's `mul_add` is the FMA instruction, not a library
 /// call); the arithmetic, and so every result, is the same at every level.
-pub(crate) fn solve<M: Model, R: Real>(
+pub(crate) fn solve<'a, M: Model, R: Real>(
     prep: &Prepared<R>,
     trajectories: &[TrajectoryParams],
+    starts: &(dyn Fn(usize) -> Option<&'a [f64]> + Sync),
     level: SimdLevel,
     progress: Progress,
 ) -> Vec<TrajectoryRecord> {
@@ -25,8 +26,9 @@ pub(crate) fn solve<M: Model, R: Real>(
     let steps = prep.settings.steps_per_period;
     trajectories
         .par_iter()
-        .map(|t| {
-            let mut block = Block::<M, R, 1>::new(&[t], steps);
+        .enumerate()
+        .map(|(i, t)| {
+            let mut block = Block::<M, R, 1>::new(&[t], &[starts(i)], steps);
             let mut rec = [TrajectoryRecord::zeroed(prep.settings, prep.dim)];
             let ks = Uniform(&prep.rows[t.stiffness_index as usize][..]);
             dispatch(level, prep, &mut block, &ks, &mut rec, &done, progress);

@@ -66,9 +66,11 @@ pub fn slot_order(params: &[TrajectoryParams], lanes: u32) -> Vec<usize> {
 }
 
 /// The lane-interleaved `Trajectory` records of the slots `order` for model `M`
-/// ([`Layout::trajectory_values`]: step sizes, constants, initial state).
+/// ([`Layout::trajectory_values`]: step sizes, constants, initial state; `starts` holds the
+/// whole initial states of `params`, `dim` values each, when the problem gives them).
 pub fn pack_trajectories<M: Model, T: Scalar>(
     params: &[TrajectoryParams],
+    starts: Option<&[f64]>,
     order: &[usize],
     lanes: u32,
     steps_per_period: u32,
@@ -76,7 +78,11 @@ pub fn pack_trajectories<M: Model, T: Scalar>(
     let l = lanes as usize;
     let values: Vec<Vec<f64>> = order
         .iter()
-        .map(|&i| Layout::trajectory_values::<M>(&params[i], steps_per_period))
+        .map(|&i| {
+            let d = M::STATE_NAMES.len();
+            let start = starts.map(|v| &v[i * d..(i + 1) * d]);
+            Layout::trajectory_values::<M>(&params[i], start, steps_per_period)
+        })
         .collect();
     let fields = values.first().map_or(0, Vec::len);
     let mut out = Vec::with_capacity(order.len() * fields * T::SIZE);
@@ -430,7 +436,7 @@ mod tests {
     #[test]
     fn trajectory_values_are_the_cpu_step_constants() {
         let p = TrajectoryParams::study_light_load();
-        let c = Layout::trajectory_values::<StudyModel>(&p, 128);
+        let c = Layout::trajectory_values::<StudyModel>(&p, None, 128);
         let r = StepSizes::<f64>::new(p.omega, 128);
         assert_eq!(c.len(), Layout::of::<StudyModel>().trajectory_fields());
         assert_eq!(&c[..3], &[r.h, r.h_half, r.h_sixth]);
@@ -449,7 +455,7 @@ mod tests {
         let order = slot_order(&params, 4);
         assert_eq!(order, vec![1, 0, 2, 2]);
         let fields = Layout::of::<StudyModel>().trajectory_fields();
-        let packed = pack_trajectories::<StudyModel, f32>(&params, &order, 4, 8);
+        let packed = pack_trajectories::<StudyModel, f32>(&params, None, &order, 4, 8);
         assert_eq!(packed.len(), 4 * fields * 4);
         // Field 4 (the load, after h, h/2, h/6 and -(2 xi)) of the four slots.
         let loads: Vec<f32> = bytemuck::pod_collect_to_vec(&packed[64..80]);

@@ -257,11 +257,16 @@ impl Layout {
     }
 
     /// The per-trajectory values of a `Trajectory` record, in f64 (rounded once to the shader's
-    /// type by the packer): step sizes, the model's constants, its initial state.
-    pub fn trajectory_values<M: Model>(p: &TrajectoryParams, steps_per_period: u32) -> Vec<f64> {
+    /// type by the packer): step sizes, the model's constants, its initial state (`start`
+    /// when the problem gives the whole state, else the model's `initial_state`).
+    pub fn trajectory_values<M: Model>(
+        p: &TrajectoryParams,
+        start: Option<&[f64]>,
+        steps_per_period: u32,
+    ) -> Vec<f64> {
         let hs = StepSizes::<f64>::new(p.omega, steps_per_period);
         let c = consts_in::<M, f64>(p);
-        let y0 = M::initial_state(p);
+        let y0 = crate::backend::cpu::start_state::<M>(p, start);
         let mut v = vec![hs.h, hs.h_half, hs.h_sixth];
         v.extend((0..M::CONST_NAMES.len()).map(|i| c[i]));
         v.extend((0..M::STATE_NAMES.len()).map(|i| y0[i]));

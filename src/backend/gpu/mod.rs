@@ -276,15 +276,20 @@ impl GpuBackend {
             let params = &problem.trajectories[start..end];
             let order = buffers::slot_order(params, lanes);
             let slots = order.len() as u64;
+            let dim = problem.dim();
+            let starts = problem
+                .initial_states
+                .as_deref()
+                .map(|v| &v[start * dim..end * dim]);
             let packed = match problem.model {
-                ModelKind::Study => {
-                    buffers::pack_trajectories::<StudyModel, T>(params, &order, lanes, steps)
-                }
-                ModelKind::Pairwise => {
-                    buffers::pack_trajectories::<PairwiseModel, T>(params, &order, lanes, steps)
-                }
+                ModelKind::Study => buffers::pack_trajectories::<StudyModel, T>(
+                    params, starts, &order, lanes, steps,
+                ),
+                ModelKind::Pairwise => buffers::pack_trajectories::<PairwiseModel, T>(
+                    params, starts, &order, lanes, steps,
+                ),
                 ModelKind::Mdof => {
-                    buffers::pack_trajectories::<MdofModel, T>(params, &order, lanes, steps)
+                    buffers::pack_trajectories::<MdofModel, T>(params, starts, &order, lanes, steps)
                 }
             };
             let offsets = buffers::table_offsets(params, &order, steps, layout.step_vec4());

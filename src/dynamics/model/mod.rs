@@ -88,6 +88,29 @@ impl ModelKind {
         }
     }
 
+    /// The model's initial state of a trajectory (`x0`, `v0` and the model's rest state), as
+    /// a vector of [`Self::dim`] values.
+    pub fn initial_state(self, p: &TrajectoryParams) -> Vec<f64> {
+        fn of<M: Model>(p: &TrajectoryParams) -> Vec<f64> {
+            let y = M::initial_state(p);
+            (0..M::State::<f64>::LEN).map(|k| y[k]).collect()
+        }
+        match self {
+            ModelKind::Study => of::<StudyModel>(p),
+            ModelKind::Pairwise => of::<PairwiseModel>(p),
+            ModelKind::Mdof => of::<MdofModel>(p),
+        }
+    }
+
+    /// Names of the state components, in state order (`x`, `v` first for every model).
+    pub fn state_names(self) -> &'static [&'static str] {
+        match self {
+            ModelKind::Study => StudyModel::STATE_NAMES,
+            ModelKind::Pairwise => PairwiseModel::STATE_NAMES,
+            ModelKind::Mdof => MdofModel::STATE_NAMES,
+        }
+    }
+
     /// Names of the per-table phase channels (without the forcing channel).
     pub fn table_channels(self) -> &'static [&'static str] {
         match self {
