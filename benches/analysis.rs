@@ -43,5 +43,36 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// Host work per trajectory of an ensemble batch at the `gearwear ensemble` defaults (1000
+/// periods, 500 transient, 256 Poincaré points, a 16 x 256 series, Lyapunov on, f64): the
+/// runner's classification of 512 solved trajectories of the study's unworn pair (loads over
+/// [0.02, 0.10]: periodic, quasi-periodic and chaotic ones), on all cores. Throughput is in
+/// trajectories per second; host work per trajectory = cores / throughput.
+fn host_work(c: &mut Criterion) {
+    use gearwear::dynamics::DynamicsConfig;
+    use gearwear::ensemble::runner::{analysis_classifier, classify_batch};
+    let settings = DynamicsConfig::default().settings(gearwear::dynamics::Precision::F64);
+    let series = gearwear::stiffness::unworn(&gearwear::config::Config::default())
+        .unwrap()
+        .fourier(10);
+    let k = StiffnessNodes::from_fn(settings.steps_per_period, |y| series.eval(y)).unwrap();
+    let n = 512;
+    let mut prob = EnsembleProblem::single(settings, 0.0, k, TrajectoryParams::study_light_load());
+    prob.trajectories = (0..n)
+        .map(|i| TrajectoryParams {
+            load: 0.02 + 0.08 * i as f64 / (n - 1) as f64,
+            ..TrajectoryParams::study_light_load()
+        })
+        .collect();
+    let sol = CpuBackend::new().solve(&prob, &|_| {}).unwrap();
+    let mut g = c.benchmark_group("host_work");
+    g.sample_size(10);
+    g.throughput(criterion::Throughput::Elements(n as u64));
+    g.bench_function("classify_batch_512_ensemble_defaults", |b| {
+        b.iter(|| classify_batch(std::hint::black_box(&sol), &prob, &analysis_classifier))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, host_work);
 criterion_main!(benches);

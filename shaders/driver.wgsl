@@ -2,6 +2,8 @@
 // `backend::cpu::driver` (Poincaré points, series, Lyapunov renormalisation, divergence).
 //
 // A shader is three parts, concatenated by the host (`backend::gpu::pipeline::shader_source`):
+// Series samples (the window of the last series_periods periods) are stored when the series is
+// kept (series_len != 0) and always reduced to the per-trajectory statistics (`Stats`).
 // 1. a generated header (`backend::gpu::layout`): the scalar and vector aliases, the model's
 //    structs (state `S`, `Consts`, `Phase`), the `Trajectory`, `DevState` and `Dispatch` records
 //    and the component-wise state helpers, all from the Rust model's field lists, so the host
@@ -48,6 +50,34 @@ const MIXED: u32 = 0xffffffffu;
 // Per workgroup: the table offset when every lane of the workgroup shares it, else MIXED.
 // With one table the loads are uniform across the SIMD lanes (no gather).
 @group(0) @binding(7) var<storage, read> workgroup_table: array<u32>;
+
+// The mesh forces of a model's `contact(c, ph, y)` (`Model::contact_forces`): the drive-side
+// force (>= 0) and the back-side force (<= 0), in units of K_m l.
+struct Forces {
+    drive: V,
+    back: V,
+}
+
+// Add series sample `x` with forces `f` to the raw statistics (`backend::stat`); the
+// operations of `backend::cpu::driver::accumulate`, as selects.
+fn accumulate(s0: Stats, x: V, f: Forces, first: bool) -> Stats {
+    var s = s0;
+    if (first) {
+        s.x_ref = x;
+        s.x_min = x;
+        s.x_max = x;
+    }
+    let d = x - s.x_ref;
+    s.sum = s.sum + d;
+    s.sum_sq = madd(d, d, s.sum_sq);
+    s.x_min = select(s.x_min, x, x < s.x_min);
+    s.x_max = select(s.x_max, x, x > s.x_max);
+    s.force_max = select(s.force_max, f.drive, f.drive > s.force_max);
+    let zero = V(0.0);
+    s.loss = s.loss + select(zero, V(1.0), (f.drive == zero) & (f.back == zero));
+    s.back = s.back + select(zero, V(1.0), f.back < zero);
+    return s;
+}
 
 fn madd(a: V, b: V, c: V) -> V {
     if (FUSED) {
@@ -106,7 +136,8 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
     let p = traj[g];
     var st: DevState;
     if (disp.init != 0u) {
-        st = DevState(p.y0, s_unit(), V(0.0), V(0.0));
+        let z = V(0.0);
+        st = DevState(p.y0, s_unit(), z, z, Stats(z, z, z, z, z, z, z, z));
     } else {
         st = state[g];
     }
@@ -114,6 +145,7 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
     var d = st.d;
     var log_sum = st.log_sum;
     var status = st.status;
+    var stats = st.st;
     if (all(status != V(0.0))) {
         return;
     }
@@ -146,7 +178,11 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
         var rescales = V(0.0);
         for (var block = 0u; block < s_steps; block = block + stride) {
             if (in_series) {
-                series[series_base + sample] = s_head(y);
+                if (disp.series_len != 0u) {
+                    series[series_base + sample] = s_head(y);
+                }
+                let first = period == disp.series_first && sample == 0u;
+                stats = accumulate(stats, s_head(y), contact(c, ph0, y), first);
                 sample = sample + 1u;
             }
             for (var m = block; m < block + stride; m = m + 1u) {
@@ -218,7 +254,7 @@ fn integrate(g: u32, base: VU, uni: u32, shared_table: bool) {
     if (truncated || (period < disp.period_end && !all_diverged)) {
         status = V(2.0);
     }
-    state[g] = DevState(y, d, log_sum, status);
+    state[g] = DevState(y, d, log_sum, status, stats);
 }
 
 @compute @workgroup_size(WG)

@@ -20,6 +20,7 @@ fn settings(s: u32) -> IntegrationSettings {
         lyapunov: true,
         precision: Precision::F64,
         divergence_bound: 1e6,
+        keep_series: true,
     }
 }
 
@@ -173,4 +174,61 @@ fn f32_results_get_the_same_classes() {
         })
         .collect();
     assert_eq!(labels[0], labels[1]);
+}
+
+#[test]
+fn the_ensemble_classifier_skips_only_a_zero_one_test_that_cannot_change_the_class() {
+    use gearwear::analysis::{classify_with, ZeroOne};
+    // Loads over the study's range on a sinusoidal stiffness: periodic, quasi-periodic and
+    // chaotic trajectories.
+    let k = StiffnessNodes::from_fn(128, |y| 1.0 + 0.2 * (TAU * y).cos()).unwrap();
+    let mut prob = EnsembleProblem::single(
+        IntegrationSettings {
+            periods: 600,
+            transient: 300,
+            poincare_points: 300,
+            ..settings(128)
+        },
+        0.0,
+        k,
+        TrajectoryParams::study_light_load(),
+    );
+    let n = 48;
+    prob.trajectories = (0..n)
+        .map(|i| TrajectoryParams {
+            load: 0.02 + 0.08 * i as f64 / (n - 1) as f64,
+            fh: 0.2,
+            ..TrajectoryParams::study_light_load()
+        })
+        .collect();
+    let sol = solve(&prob);
+    let (mut skipped, mut kinds) = (0, std::collections::BTreeSet::new());
+    for i in 0..n {
+        let a = classify_with(&sol, i, &prob, ZeroOne::Always);
+        let b = classify_with(&sol, i, &prob, ZeroOne::WhenNeeded);
+        assert_eq!(
+            (
+                a.regime,
+                a.period,
+                a.lyapunov_per_period,
+                a.dominant_frequency_ratio
+            ),
+            (
+                b.regime,
+                b.period,
+                b.lyapunov_per_period,
+                b.dominant_frequency_ratio
+            ),
+            "trajectory {i}"
+        );
+        if a.period.is_some() {
+            assert_eq!(b.zero_one_k, None);
+            skipped += 1;
+        } else {
+            assert_eq!(a.zero_one_k, b.zero_one_k);
+        }
+        kinds.insert(a.regime.name());
+    }
+    println!("{skipped} of {n} skipped the 0-1 test; classes {kinds:?}");
+    assert!(skipped > 0 && skipped < n, "{skipped} of {n}");
 }

@@ -58,6 +58,8 @@ fn solution(prob: &EnsembleProblem, x: impl Fn(f64) -> f64, lambda: f64) -> Ense
         lyapunov_periods: s.recorded_periods(),
         final_state: vec![vec![0.0, 0.0]],
         status: vec![TrajectoryStatus::Finished],
+        window_samples: 0,
+        stats: vec![],
     }
 }
 

@@ -33,6 +33,7 @@ fn settings(precision: Precision, lyapunov: bool) -> IntegrationSettings {
         lyapunov,
         precision,
         divergence_bound: 1e6,
+        keep_series: true,
     }
 }
 
@@ -201,6 +202,7 @@ fn lyapunov_of_the_linear_damped_oscillator_is_minus_xi() {
             lyapunov: true,
             precision: Precision::F64,
             divergence_bound: 1e6,
+            keep_series: true,
         };
         let params = TrajectoryParams {
             damping: xi,
@@ -248,6 +250,7 @@ fn strongly_damped_tangent_does_not_underflow() {
             lyapunov: true,
             precision,
             divergence_bound: 1e6,
+            keep_series: true,
         };
         let params = TrajectoryParams {
             damping: 1.25,

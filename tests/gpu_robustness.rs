@@ -241,6 +241,7 @@ fn a_strongly_damped_tangent_is_rescaled_not_lost() {
             lyapunov: true,
             precision,
             divergence_bound: 1e6,
+            keep_series: true,
         };
         let params = TrajectoryParams {
             damping: 1.25,

@@ -23,44 +23,9 @@ use gearwear::backend::{Backend, EnsembleSolution, TrajectoryStatus};
 use gearwear::config::Config;
 use gearwear::dynamics::lumped::{LumpedSystem, MdofConfig};
 use gearwear::dynamics::model::mdof::{param, s};
-use gearwear::dynamics::model::pairwise::SLOTS;
-use gearwear::dynamics::model::{MdofModel, Model, PairwiseModel};
-use gearwear::dynamics::{EnsembleProblem, ModelKind, PhaseTable, Precision, TrajectoryParams};
+use gearwear::dynamics::model::{MdofModel, Model};
+use gearwear::dynamics::{EnsembleProblem, ModelKind, Precision, TrajectoryParams};
 use gpu_support::*;
-
-const EPS: f64 = 2.23;
-
-/// The synthetic HCR pair of `tests/pairwise.rs`: parabolic pair stiffness, mean ~1.
-fn pair_k(s: f64) -> f64 {
-    if !(0.0..EPS).contains(&s) {
-        return 0.0;
-    }
-    let u = s / EPS;
-    (0.7 + 1.2 * u * (1.0 - u)) / (EPS * 0.9)
-}
-
-fn pair_e(s: f64, a: f64) -> f64 {
-    let u = (s / EPS).clamp(0.0, 1.0);
-    let edge = ((0.2 - u).max(0.0)).max(u - 0.8) / 0.2;
-    a * edge * edge
-}
-
-fn pair_table(steps: u32, a: f64) -> PhaseTable {
-    PhaseTable::from_fn(steps, PairwiseModel::TABLE_CHANNELS, |y| {
-        let back: f64 = (0..SLOTS).map(|j| pair_k(y + j as f64)).sum();
-        let mut v = vec![back];
-        for j in 0..SLOTS {
-            let s = y + j as f64;
-            let k = pair_k(s);
-            v.push(k);
-            v.push(if k > 0.0 { pair_e(s, a) } else { 0.0 });
-        }
-        // No per-trajectory relief here: the separation per um of relief is 0.
-        v.extend([0.0; SLOTS]);
-        v
-    })
-    .unwrap()
-}
 
 /// The study pair's lumped system for `mdof` (default bearings unless given).
 fn study_system(m: MdofConfig) -> LumpedSystem {
@@ -92,7 +57,7 @@ fn sweep(
     periods: u32,
     transient: u32,
 ) -> EnsembleProblem {
-    let tables = vec![pair_table(128, 0.0), pair_table(128, 0.2)];
+    let tables = vec![pair_table(128, 0.0, false), pair_table(128, 0.2, false)];
     let trajectories = (0..n)
         .map(|i| TrajectoryParams {
             load: 0.02 + 0.08 * (i / 2) as f64 / (n / 2 - 1).max(1) as f64,
@@ -576,7 +541,7 @@ fn response_chains_of_the_mdof_model_carry_its_whole_state() {
     use gearwear::response::{response, ResponseSpec, SweptParam};
     let spec = |model, mp| ResponseSpec {
         model,
-        tables: vec![pair_table(128, 0.1)],
+        tables: vec![pair_table(128, 0.1, false)],
         psi_rad: 0.0,
         param: SweptParam::Omega,
         values: vec![0.8, 0.9, 1.0, 1.1],

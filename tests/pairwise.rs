@@ -19,52 +19,9 @@ use gearwear::analysis::classify;
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::GpuOptions;
 use gearwear::backend::{Backend, EnsembleSolution, TrajectoryStatus};
-use gearwear::dynamics::model::pairwise::SLOTS;
 use gearwear::dynamics::model::{Model, PairwiseModel};
 use gearwear::dynamics::{EnsembleProblem, ModelKind, PhaseTable, Precision, TrajectoryParams};
 use gpu_support::*;
-
-/// Contact ratio of the synthetic HCR pair (the study pair's is 2.23).
-const EPS: f64 = 2.23;
-
-/// Stiffness of one tooth pair at roll position `s` (base pitches from the start of contact):
-/// a parabola, stiffest mid-contact, zero outside `[0, EPS)`; scaled so the mesh mean is ~1.
-fn pair_k(s: f64) -> f64 {
-    if !(0.0..EPS).contains(&s) {
-        return 0.0;
-    }
-    let u = s / EPS;
-    (0.7 + 1.2 * u * (1.0 - u)) / (EPS * 0.9)
-}
-
-/// A tip-and-root-relief-like separation at roll position `s`: `a` at both ends of contact,
-/// zero over the middle 60 %, quadratic in between.
-fn pair_e(s: f64, a: f64) -> f64 {
-    let u = (s / EPS).clamp(0.0, 1.0);
-    let edge = ((0.2 - u).max(0.0)).max(u - 0.8) / 0.2;
-    a * (edge * edge)
-}
-
-/// The pair-wise table of the synthetic pair with relief amount `a` (nondimensional).
-fn pair_table(steps: u32, a: f64) -> PhaseTable {
-    PhaseTable::from_fn(steps, PairwiseModel::TABLE_CHANNELS, |y| {
-        let back: f64 = (0..SLOTS).map(|j| pair_k(y + j as f64)).sum();
-        let mut v = vec![back];
-        for j in 0..SLOTS {
-            let s = y + j as f64;
-            let k = pair_k(s);
-            v.push(k);
-            v.push(if k > 0.0 { pair_e(s, a) } else { 0.0 });
-        }
-        // The separation per unit of relief (the `rbar_j` channels).
-        for j in 0..SLOTS {
-            let s = y + j as f64;
-            v.push(if pair_k(s) > 0.0 { pair_e(s, 1.0) } else { 0.0 });
-        }
-        v
-    })
-    .unwrap()
-}
 
 /// A pair-wise table that puts a whole study stiffness into slot 0 (no deviations).
 fn slot0_table(study: &PhaseTable) -> PhaseTable {
@@ -273,7 +230,7 @@ fn constant_deviation_is_the_study_model_shifted() {
 
 /// 4096 pair-wise trajectories: loads over [0.02, 0.10], two relief amounts.
 fn pairwise_sweep(precision: Precision, periods: u32, transient: u32) -> EnsembleProblem {
-    let tables = vec![pair_table(128, 0.0), pair_table(128, 0.2)];
+    let tables = vec![pair_table(128, 0.0, true), pair_table(128, 0.2, true)];
     let n = 4096;
     let trajectories = (0..n)
         .map(|i| TrajectoryParams {
@@ -301,12 +258,12 @@ fn a_trajectorys_own_relief_equals_the_tabulated_relief() {
     let a = 0.2;
     let mut with_table = pairwise_sweep(Precision::F64, 80, 40);
     with_table.trajectories.truncate(256);
-    with_table.tables = vec![pair_table(128, a)];
+    with_table.tables = vec![pair_table(128, a, true)];
     for t in with_table.trajectories.iter_mut() {
         t.stiffness_index = 0;
     }
     let mut own = with_table.clone();
-    own.tables = vec![pair_table(128, 0.0)];
+    own.tables = vec![pair_table(128, 0.0, true)];
     for t in own.trajectories.iter_mut() {
         t.model_params[TIP_RELIEF_UM] = a;
     }

@@ -36,6 +36,7 @@ pub fn workload(n: usize, precision: Precision, lyapunov: bool) -> EnsembleProbl
             lyapunov,
             precision,
             divergence_bound: 1e6,
+            keep_series: true,
         },
         psi_rad: 0.0,
         model: gearwear::dynamics::ModelKind::Study,

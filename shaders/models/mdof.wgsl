@@ -78,3 +78,18 @@ fn tangent(c: Consts, ph: Phase, aux: Aux, d: S) -> S {
     let dax = da0 + madd(c.rho1, ds1, madd(c.rho2, ds2, day1 - day2));
     return S(d.v, dax, d.vy1, day1, d.vy2, day2, d.vp1, dap1, d.vp2, dap2);
 }
+
+// The mesh forces at y (`pairwise::mesh_forces`, the penetrations of `rhs`):
+// drive = sum_j kbar_j p_j from pair 0 by madd, back = kbar_back min(x + b, 0).
+fn contact(c: Consts, ph: Phase, y: S) -> Forces {
+    let zero = V(0.0);
+    let u = y.x + c.neg_backlash;
+    let u0 = u - ph.ebar_0;
+    var drive = ph.kbar_0 * select(zero, u0, u0 > zero);
+    let u1 = u - ph.ebar_1;
+    drive = madd(ph.kbar_1, select(zero, u1, u1 > zero), drive);
+    let u2 = u - ph.ebar_2;
+    drive = madd(ph.kbar_2, select(zero, u2, u2 > zero), drive);
+    let w = y.x + c.backlash;
+    return Forces(drive, ph.kbar_back * select(zero, w, w < zero));
+}

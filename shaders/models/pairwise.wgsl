@@ -47,3 +47,18 @@ fn tangent(c: Consts, ph: Phase, aux: Aux, d: S) -> S {
     ks = ks + select(zero, ph.kbar_back, aux.q != zero);
     return S(d.v, madd(-ks, d.x, c.neg_two_xi * d.v));
 }
+
+// The mesh forces at y (`pairwise::mesh_forces`, the penetrations of `rhs`):
+// drive = sum_j kbar_j p_j from pair 0 by madd, back = kbar_back min(x + b, 0).
+fn contact(c: Consts, ph: Phase, y: S) -> Forces {
+    let zero = V(0.0);
+    let u = y.x + c.neg_backlash;
+    let u0 = u - madd(c.tip_relief_um, ph.rbar_0, ph.ebar_0);
+    var drive = ph.kbar_0 * select(zero, u0, u0 > zero);
+    let u1 = u - madd(c.tip_relief_um, ph.rbar_1, ph.ebar_1);
+    drive = madd(ph.kbar_1, select(zero, u1, u1 > zero), drive);
+    let u2 = u - madd(c.tip_relief_um, ph.rbar_2, ph.ebar_2);
+    drive = madd(ph.kbar_2, select(zero, u2, u2 > zero), drive);
+    let w = y.x + c.backlash;
+    return Forces(drive, ph.kbar_back * select(zero, w, w < zero));
+}

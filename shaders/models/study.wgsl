@@ -32,3 +32,11 @@ fn tangent(c: Consts, ph: Phase, aux: Aux, d: S) -> S {
     let ks = select(V(0.0), ph.kbar, aux != V(0.0));
     return S(d.v, madd(-ks, d.x, c.neg_two_xi * d.v));
 }
+
+// The mesh forces at y (`StudyModel::contact_forces`): kbar max(x - b, 0), kbar min(x + b, 0).
+fn contact(c: Consts, ph: Phase, y: S) -> Forces {
+    let zero = V(0.0);
+    let u = y.x + c.neg_backlash;
+    let w = y.x + c.backlash;
+    return Forces(ph.kbar * select(zero, u, u > zero), ph.kbar * select(zero, w, w < zero));
+}

@@ -207,12 +207,34 @@ fn diverged(reason: String) -> Classification {
     }
 }
 
+/// When the classifier runs the 0-1 test (its costliest part: ~100 µs on a 500-point
+/// section, against a few µs for everything else but the spectrum).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ZeroOne {
+    /// Always, so that `zero_one_k` is reported for every trajectory (`simulate`).
+    Always,
+    /// Only where it can change the class: when the section has no period. A periodic
+    /// section decides the class without it (the same class, period and exponent as with
+    /// [`ZeroOne::Always`]; `zero_one_k` is then `None`). The ensemble runner's choice.
+    WhenNeeded,
+}
+
 /// Classify trajectory `i` of `solution` (which solved `problem`). Never returns a NaN:
 /// a diverged trajectory gives [`Regime::Diverged`] with every number `None`.
 pub fn classify(
     solution: &EnsembleSolution,
     i: usize,
     problem: &EnsembleProblem,
+) -> Classification {
+    classify_with(solution, i, problem, ZeroOne::Always)
+}
+
+/// [`classify`] with the 0-1 test run as `zero_one` says.
+pub fn classify_with(
+    solution: &EnsembleSolution,
+    i: usize,
+    problem: &EnsembleProblem,
+    zero_one: ZeroOne,
 ) -> Classification {
     if solution.status[i] == TrajectoryStatus::Diverged {
         return diverged(format!(
@@ -239,10 +261,13 @@ pub fn classify(
     } else {
         None
     };
-    let xs = poincare::xs(&points);
     let tol = poincare::return_tolerance(&points, problem.settings.precision);
-    let k = zero_one::zero_one_k(&xs, tol);
     let period = poincare::detect_period(&points, tol);
+    let k = if period.is_none() || zero_one == ZeroOne::Always {
+        zero_one::zero_one_k(&poincare::xs(&points), tol)
+    } else {
+        None
+    };
     let band = lyap
         .map(|l| lyapunov::zero_tolerance_per_period(l.periods))
         .unwrap_or(f64::INFINITY);
@@ -264,9 +289,13 @@ pub fn classify(
             )
         })
         .unwrap_or_else(|| "no Lyapunov exponent".into());
-    let k_txt = k
-        .map(|k| format!("0-1 K = {k:.3}"))
-        .unwrap_or_else(|| format!("no 0-1 test (< {} points)", zero_one::MIN_SAMPLES));
+    let k_txt = match k {
+        Some(k) => format!("0-1 K = {k:.3}"),
+        None if period.is_some() && zero_one == ZeroOne::WhenNeeded => {
+            "no 0-1 test (not needed: the section is periodic)".to_string()
+        }
+        None => format!("no 0-1 test (< {} points)", zero_one::MIN_SAMPLES),
+    };
 
     if points.len() < MIN_POINTS {
         c.reason = format!(

@@ -19,7 +19,9 @@ pub mod poincare;
 pub mod spectrum;
 pub mod zero_one;
 
-pub use classify::{classify, thresholds, Classification, Regime, Thresholds};
+pub use classify::{
+    classify, classify_with, thresholds, Classification, Regime, Thresholds, ZeroOne,
+};
 pub use floquet::{floquet_multipliers, FloquetResult};
 pub use lyapunov::LyapunovEstimate;
 pub use spectrum::{Peak, Spectrum};

@@ -176,8 +176,30 @@ pub fn spectrum(series: &[f64], samples_per_period: u32) -> Spectrum {
 pub fn dominant_frequency_ratio(series: &[f64], samples_per_period: u32) -> Option<f64> {
     let periods = series.len() as f64 / samples_per_period.max(1) as f64;
     with_amplitudes(series, |bins, _| {
-        let mags: Vec<f64> = bins.iter().map(|c| c.norm()).collect();
-        dominant_bin(&mags).map(|(k, delta)| (k as f64 + delta) / periods)
+        // The strongest bin by |X|^2 (the same order as |X|, without a `hypot` per bin, which
+        // cost more than the FFT); magnitudes only where the interpolation reads them.
+        if bins.len() < 2 {
+            return None;
+        }
+        let (k, _) = bins
+            .iter()
+            .enumerate()
+            .skip(1)
+            .max_by(|a, b| a.1.norm_sqr().total_cmp(&b.1.norm_sqr()))?;
+        let lo = k.saturating_sub(1);
+        let hi = (k + 2).min(bins.len());
+        let max_all = bins.iter().map(|c| c.norm_sqr()).fold(0.0, f64::max).sqrt();
+        let mags: Vec<f64> = bins[lo..hi].iter().map(|c| c.norm_sqr().sqrt()).collect();
+        let m = mags[k - lo];
+        if !(m > max_all * 1e-12 && m > 1e-300) {
+            return None;
+        }
+        let delta = if lo + 1 == k && hi == k + 2 {
+            parabolic_offset(&mags, 1)
+        } else {
+            0.0
+        };
+        Some((k as f64 + delta) / periods)
     })
 }
 

@@ -44,6 +44,83 @@ pub struct EnsembleSolution {
     pub final_state: Vec<Vec<f64>>,
     /// Per trajectory.
     pub status: Vec<TrajectoryStatus>,
+    /// Samples in each trajectory's statistics window (`settings.window_samples()`).
+    pub window_samples: usize,
+    /// The statistics the integrator accumulated over the series window, [`STATS`] values
+    /// per trajectory in the working precision's arithmetic (see [`stat`]); empty when
+    /// there is no window. Read them through [`EnsembleSolution::summary_of`].
+    pub stats: Vec<f64>,
+}
+
+/// Raw per-trajectory statistics accumulated by the integrators (CPU driver and WGSL driver,
+/// the same operations) at every series sample `x_k` of the window, with the mesh forces
+/// `[drive, back]` of the model's `contact_forces` at the same state and node.
+pub mod stat {
+    /// `x` at the first sample (the shift of the sums, against cancellation in f32).
+    pub const X_REF: usize = 0;
+    /// Smallest `x`.
+    pub const X_MIN: usize = 1;
+    /// Largest `x`.
+    pub const X_MAX: usize = 2;
+    /// `sum_k (x_k - x_ref)`.
+    pub const SUM: usize = 3;
+    /// `sum_k (x_k - x_ref)^2` (accumulated as `madd(d, d, acc)`).
+    pub const SUM_SQ: usize = 4;
+    /// Largest drive-side mesh force (units of `K_m l`; 0 if never loaded).
+    pub const FORCE_MAX: usize = 5;
+    /// Samples with no flank loaded (drive and back force both 0): contact loss.
+    pub const LOSS: usize = 6;
+    /// Samples with the back flanks in contact (back force < 0).
+    pub const BACK: usize = 7;
+}
+
+/// Number of raw statistics per trajectory ([`stat`]).
+pub const STATS: usize = 8;
+
+/// The statistics of one trajectory over its series window, from the integrator's
+/// reduction ([`EnsembleSolution::summary_of`]); nondimensional (`x` in units of `l`, forces
+/// in units of `K_m l`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Summary {
+    /// Samples in the window.
+    pub samples: usize,
+    /// Mean of `x`.
+    pub mean: f64,
+    /// RMS of `x` about its mean.
+    pub rms: f64,
+    /// Smallest `x`.
+    pub min: f64,
+    /// Largest `x`.
+    pub max: f64,
+    /// Largest drive-side mesh force.
+    pub force_max: f64,
+    /// Fraction of the samples with contact loss (no flank loaded).
+    pub contact_loss_fraction: f64,
+    /// Fraction of the samples with the back flanks in contact.
+    pub back_contact_fraction: f64,
+}
+
+impl Summary {
+    /// Peak-to-peak of `x`.
+    pub fn peak_to_peak(&self) -> f64 {
+        self.max - self.min
+    }
+
+    /// The summary of raw statistics `st` over `samples` samples.
+    pub fn from_raw(st: &[f64], samples: usize) -> Self {
+        let n = samples as f64;
+        let m = st[stat::SUM] / n;
+        Summary {
+            samples,
+            mean: st[stat::X_REF] + m,
+            rms: (st[stat::SUM_SQ] / n - m * m).max(0.0).sqrt(),
+            min: st[stat::X_MIN],
+            max: st[stat::X_MAX],
+            force_max: st[stat::FORCE_MAX],
+            contact_loss_fraction: st[stat::LOSS] / n,
+            back_contact_fraction: st[stat::BACK] / n,
+        }
+    }
 }
 
 impl EnsembleSolution {
@@ -61,6 +138,21 @@ impl EnsembleSolution {
     /// The series of trajectory `i`.
     pub fn series_of(&self, i: usize) -> &[f64] {
         &self.series[i * self.series_len..(i + 1) * self.series_len]
+    }
+
+    /// The integrator's statistics of trajectory `i` over its series window, or `None` when
+    /// there was no window (no series samples) or the trajectory diverged.
+    pub fn summary_of(&self, i: usize) -> Option<Summary> {
+        if self.window_samples == 0
+            || self.stats.is_empty()
+            || self.status[i] == TrajectoryStatus::Diverged
+        {
+            return None;
+        }
+        Some(Summary::from_raw(
+            &self.stats[i * STATS..(i + 1) * STATS],
+            self.window_samples,
+        ))
     }
 
     /// Largest Lyapunov exponent of trajectory `i`, per mesh period (`None` if not computed).

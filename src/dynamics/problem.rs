@@ -57,12 +57,22 @@ pub struct IntegrationSettings {
     pub series_samples_per_period: u32,
     /// Mesh periods of series kept, the last ones of the run (at most `periods - transient`).
     pub series_periods: u32,
+    /// Keep the series samples and return them (`EnsembleSolution::series`). With `false` the
+    /// samples are still taken over the same window and reduced to the per-trajectory
+    /// statistics (`EnsembleSolution::summary_of`) inside the integrator, and nothing else of
+    /// the series is stored or read back: the compact run of `response` and `basins`.
+    #[serde(default = "keep_series_default")]
+    pub keep_series: bool,
     /// Integrate the tangent equation beside the state for the largest Lyapunov exponent.
     pub lyapunov: bool,
     /// Arithmetic precision.
     pub precision: Precision,
     /// A trajectory with `|x|` or `|x'|` above this is marked diverged (dimensionless).
     pub divergence_bound: f64,
+}
+
+fn keep_series_default() -> bool {
+    true
 }
 
 impl Default for IntegrationSettings {
@@ -76,6 +86,7 @@ impl Default for IntegrationSettings {
             poincare_points: 256,
             series_samples_per_period: 16,
             series_periods: 256,
+            keep_series: true,
             lyapunov: true,
             precision: Precision::F64,
             divergence_bound: 1e6,
@@ -89,9 +100,19 @@ impl IntegrationSettings {
         self.periods.saturating_sub(self.transient)
     }
 
-    /// Number of series samples kept per trajectory.
-    pub fn series_len(&self) -> usize {
+    /// Number of series samples taken per trajectory (the window of the series and of the
+    /// per-trajectory statistics), kept or not.
+    pub fn window_samples(&self) -> usize {
         self.series_samples_per_period as usize * self.series_periods as usize
+    }
+
+    /// Number of series samples kept (stored and returned) per trajectory.
+    pub fn series_len(&self) -> usize {
+        if self.keep_series {
+            self.window_samples()
+        } else {
+            0
+        }
     }
 
     /// Check every field, naming it in the error.
@@ -129,6 +150,14 @@ impl IntegrationSettings {
                 "series_samples_per_period",
                 self.series_samples_per_period,
                 format!("a divisor of steps_per_period ({})", self.steps_per_period),
+            ));
+        }
+        // The statistics count samples in the working precision: f32 counts exactly to 2^24.
+        if self.window_samples() >= 1 << 24 {
+            return Err(Error::invalid(
+                "series_samples_per_period x series_periods",
+                self.window_samples(),
+                format!("< {} samples per trajectory", 1u32 << 24),
             ));
         }
         if !(self.divergence_bound.is_finite() && self.divergence_bound > 0.0) {

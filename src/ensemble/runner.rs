@@ -14,6 +14,7 @@ use super::run_id::{run_id, FORMAT};
 use super::shard::Shard;
 use super::spec::EnsembleSpec;
 use super::wear_states::{WearModel, WearStates};
+use crate::analysis::classify::ZeroOne;
 use crate::backend::{Backend, EnsembleSolution, TrajectoryStatus};
 use crate::dynamics::{EnsembleProblem, IntegrationSettings, TrajectoryParams};
 use crate::error::{Error, Result};
@@ -512,7 +513,14 @@ pub fn outcome_of(c: &crate::analysis::Classification) -> Outcome {
     }
 }
 
-/// The classifier `simulate` uses ([`crate::analysis::classify()`]), as an ensemble classifier.
+/// The classifier `simulate` uses ([`crate::analysis::classify()`]), as an ensemble classifier:
+/// the same class, period, exponent and dominant frequency, with the 0-1 test run only where
+/// it can change the class ([`ZeroOne::WhenNeeded`]; the ensemble reports no `K`).
 pub fn analysis_classifier(sol: &EnsembleSolution, i: usize, problem: &EnsembleProblem) -> Outcome {
-    outcome_of(&crate::analysis::classify(sol, i, problem))
+    outcome_of(&crate::analysis::classify::classify_with(
+        sol,
+        i,
+        problem,
+        ZeroOne::WhenNeeded,
+    ))
 }

@@ -12,16 +12,16 @@
 //! force `F_m`), the fractions of the record with no pair loaded (contact loss) and with the back
 //! flanks in contact, and the class and period.
 //!
-//! The statistics come from the recorded series of `x` (`series_samples_per_period` samples
-//! per mesh period, at RK4 nodes, where the phase channels are tabulated exactly): the peak of
+//! The statistics are reduced inside the integrator (CPU driver and WGSL driver alike,
+//! `backend::stat`) at the series samples of `x` (`series_samples_per_period` samples per mesh
+//! period, at RK4 nodes, where the phase channels are tabulated exactly), so no series is
+//! stored or read back (`keep_series = false`): the peak of
 //! a smooth response between samples is underestimated by at most `1 - cos(pi / ssp)`
 //! (0.12 % at 64 samples per period, the default).
 
 use crate::analysis::{classify, Regime};
 use crate::backend::{Backend, EnsembleSolution, TrajectoryStatus};
-use crate::dynamics::model::{consts_in, Model, PairwiseModel, SVec, StudyModel};
-use crate::dynamics::phase::{node_rows, phase_at};
-use crate::dynamics::{forcing_nodes, TrajectoryParams};
+use crate::dynamics::TrajectoryParams;
 use crate::dynamics::{EnsembleProblem, IntegrationSettings, ModelKind, PhaseTable};
 use crate::error::{Error, Result};
 use serde::Serialize;
@@ -247,7 +247,11 @@ pub fn response(spec: &ResponseSpec, backend: &dyn Backend) -> Result<ResponseRe
                 .collect();
             let problem = EnsembleProblem {
                 model: spec.model,
-                settings: spec.settings.clone(),
+                // Compact: the statistics are reduced in the integrator, no series comes back.
+                settings: IntegrationSettings {
+                    keep_series: false,
+                    ..spec.settings.clone()
+                },
                 psi_rad: spec.psi_rad,
                 tables: spec.tables.clone(),
                 trajectories,
@@ -301,57 +305,30 @@ fn step_of(
     if c.regime == Regime::Diverged || sol.status[i] == TrajectoryStatus::Diverged {
         return Ok(st);
     }
-    let series = sol.series_of(i);
-    let n = series.len() as f64;
-    let mean = series.iter().sum::<f64>() / n;
-    st.mean = mean;
-    st.rms = (series.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / n).sqrt();
-    let (lo, hi) = series
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &x| {
-            (l.min(x), h.max(x))
-        });
-    st.peak_to_peak = hi - lo;
-    let forces = match problem.model {
-        ModelKind::Study => sample_forces::<StudyModel>(problem, i, series),
-        ModelKind::Pairwise => sample_forces::<PairwiseModel>(problem, i, series),
-        ModelKind::Mdof => sample_forces::<crate::dynamics::model::MdofModel>(problem, i, series),
+    // The integrator's reduction over the recorded window (`backend::stat`): nothing of the
+    // series is read back.
+    let Some(sum) = sol.summary_of(i) else {
+        return Err(Error::Inconsistent(format!(
+            "response: no statistics for trajectory {i} (no series window)"
+        )));
     };
+    st.mean = sum.mean;
+    st.rms = sum.rms;
+    st.peak_to_peak = sum.peak_to_peak();
     let load = problem.trajectories[i].load;
-    let max_drive = forces.iter().map(|f| f[0]).fold(0.0, f64::max);
-    st.dynamic_factor = if load > 0.0 { max_drive / load } else { 0.0 };
-    st.contact_loss_fraction =
-        forces.iter().filter(|f| f[0] == 0.0 && f[1] == 0.0).count() as f64 / n;
-    st.back_contact_fraction = forces.iter().filter(|f| f[1] < 0.0).count() as f64 / n;
+    st.dynamic_factor = if load > 0.0 {
+        sum.force_max / load
+    } else {
+        0.0
+    };
+    st.contact_loss_fraction = sum.contact_loss_fraction;
+    st.back_contact_fraction = sum.back_contact_fraction;
     if !(st.rms.is_finite() && st.peak_to_peak.is_finite() && st.dynamic_factor.is_finite()) {
         return Err(Error::Numerical(format!(
             "response: non-finite statistics at {value} (trajectory {i})"
         )));
     }
     Ok(st)
-}
-
-/// The `[drive, back]` mesh forces at every series sample of trajectory `i`: sample `m` of a
-/// period sits at step `m S / ssp`, RK4 node `2 m S / ssp`, where the channels are tabulated.
-fn sample_forces<M: Model>(problem: &EnsembleProblem, i: usize, series: &[f64]) -> Vec<[f64; 2]> {
-    let t = &problem.trajectories[i];
-    let s = &problem.settings;
-    let cos = forcing_nodes(s.steps_per_period, problem.psi_rad);
-    let rows = node_rows::<f64>(&problem.tables[t.stiffness_index as usize], &cos);
-    let c = consts_in::<M, f64>(t);
-    let ssp = s.series_samples_per_period as usize;
-    let stride = s.steps_per_period as usize / ssp;
-    series
-        .iter()
-        .enumerate()
-        .map(|(k, &x)| {
-            let node = 2 * (k % ssp) * stride;
-            let ph = phase_at::<M>(&rows, node);
-            let mut y = M::State::<f64>::splat(0.0);
-            y[0] = x;
-            M::contact_forces(&c, &ph, &y)
-        })
-        .collect()
 }
 
 /// The steps of one chain's branch in sweep order.

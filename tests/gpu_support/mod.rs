@@ -90,6 +90,7 @@ pub fn settings(
         lyapunov: true,
         precision,
         divergence_bound: 1e6,
+        keep_series: true,
     }
 }
 
@@ -268,4 +269,51 @@ pub fn study_stiffness(steps: u32) -> Vec<StiffnessNodes> {
         .iter()
         .map(|f| StiffnessNodes::from_fn(steps, |y| f.eval(y)).expect("positive stiffness"))
         .collect()
+}
+
+/// Contact ratio of the synthetic HCR pair (the study pair's is 2.23).
+pub const EPS: f64 = 2.23;
+
+/// Stiffness of one tooth pair at roll position `s` (base pitches from the start of contact):
+/// a parabola, stiffest mid-contact, zero outside `[0, EPS)`; scaled so the mesh mean is ~1.
+pub fn pair_k(s: f64) -> f64 {
+    if !(0.0..EPS).contains(&s) {
+        return 0.0;
+    }
+    let u = s / EPS;
+    (0.7 + 1.2 * u * (1.0 - u)) / (EPS * 0.9)
+}
+
+/// A tip-and-root-relief-like separation at roll position `s`: `a` at both ends of contact,
+/// zero over the middle 60 %, quadratic in between.
+pub fn pair_e(s: f64, a: f64) -> f64 {
+    let u = (s / EPS).clamp(0.0, 1.0);
+    let edge = ((0.2 - u).max(0.0)).max(u - 0.8) / 0.2;
+    a * (edge * edge)
+}
+
+/// The pair-wise table of the synthetic pair with relief amount `a` (nondimensional); with
+/// `per_um`, the separation per unit of relief in the `rbar_j` channels, else zeros there.
+pub fn pair_table(steps: u32, a: f64, per_um: bool) -> gearwear::dynamics::PhaseTable {
+    gearwear::dynamics::PhaseTable::from_fn(steps, <gearwear::dynamics::model::PairwiseModel as gearwear::dynamics::model::Model>::TABLE_CHANNELS, |y| {
+        let back: f64 = (0..gearwear::dynamics::model::pairwise::SLOTS).map(|j| pair_k(y + j as f64)).sum();
+        let mut v = vec![back];
+        for j in 0..gearwear::dynamics::model::pairwise::SLOTS {
+            let s = y + j as f64;
+            let k = pair_k(s);
+            v.push(k);
+            v.push(if k > 0.0 { pair_e(s, a) } else { 0.0 });
+        }
+        // The separation per unit of relief (the `rbar_j` channels).
+        for j in 0..gearwear::dynamics::model::pairwise::SLOTS {
+            let s = y + j as f64;
+            v.push(if per_um && pair_k(s) > 0.0 {
+                pair_e(s, 1.0)
+            } else {
+                0.0
+            });
+        }
+        v
+    })
+    .unwrap()
 }

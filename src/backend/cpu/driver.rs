@@ -7,7 +7,9 @@
 //! * Poincaré point = the whole state at the end of period `p`, kept for the last
 //!   `poincare_points` periods;
 //! * series sample `m` of period `p` = the headline coordinate `y[0]` before the step that
-//!   starts at `p T + m T / ssp`, kept for the last `series_periods` periods;
+//!   starts at `p T + m T / ssp`, taken for the last `series_periods` periods (the window),
+//!   kept when `keep_series`, and always reduced to the statistics of [`crate::backend::stat`]
+//!   with the model's `contact_forces` at that state and node;
 //! * Lyapunov: tangent from the model's start vector at `tau = 0`, renormalised at the end of
 //!   every period by its norm `n`, `ln n` summed for `p >= transient`; within a period, after
 //!   every 8th step, a tangent below `2^-60` (f32) / `2^-500` (f64) is scaled up by the inverse
@@ -21,7 +23,7 @@
 
 use super::pack::Pack;
 use super::{Prepared, TrajectoryRecord};
-use crate::backend::Progress;
+use crate::backend::{stat, Progress, STATS};
 use crate::dynamics::model::{Model, SVec};
 use crate::dynamics::rk4::{self, rk4_step, Real, StepSizes};
 use crate::dynamics::TrajectoryParams;
@@ -31,6 +33,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 /// `base .. base + W`.
 pub(crate) trait PhaseSource<M: Model, R: Real>: Sync {
     fn phases<const W: usize>(&self, j: usize, base: usize) -> [M::Phase<Pack<R, W>>; 3];
+    /// The channels of lane `lane` at node `node` (for the statistics at a series sample).
+    fn node(&self, node: usize, lane: usize) -> M::Phase<R>;
 }
 
 /// Every lane on the same phase table: one row per node, broadcast.
@@ -49,6 +53,16 @@ impl<M: Model, R: Real> PhaseSource<M, R> for Uniform<'_, R> {
         }
         out
     }
+
+    #[inline(always)]
+    fn node(&self, node: usize, _lane: usize) -> M::Phase<R> {
+        let w = M::Phase::<R>::LEN;
+        let mut ph = M::Phase::<R>::splat(R::ZERO);
+        for c in 0..w {
+            ph[c] = self.0[node * w + c];
+        }
+        ph
+    }
 }
 
 /// Lanes on different tables: `t[node * width + channel][lane]`.
@@ -65,6 +79,47 @@ impl<M: Model, R: Real, const L: usize> PhaseSource<M, R> for PerLane<'_, R, L> 
             }
         }
         out
+    }
+
+    #[inline(always)]
+    fn node(&self, node: usize, lane: usize) -> M::Phase<R> {
+        let w = M::Phase::<R>::LEN;
+        let mut ph = M::Phase::<R>::splat(R::ZERO);
+        for c in 0..w {
+            ph[c] = self.0[node * w + c][lane];
+        }
+        ph
+    }
+}
+
+/// Add series sample `x` (with the mesh forces `f = [drive, back]` there) to the raw
+/// statistics `st` ([`crate::backend::stat`]); `first` marks the window's first sample. The
+/// WGSL driver's `accumulate` performs the same operations.
+#[inline(always)]
+fn accumulate<R: Real>(st: &mut [R; STATS], x: R, f: [R; 2], first: bool) {
+    if first {
+        st[stat::X_REF] = x;
+        st[stat::X_MIN] = x;
+        st[stat::X_MAX] = x;
+    }
+    let d = x - st[stat::X_REF];
+    st[stat::SUM] = st[stat::SUM] + d;
+    st[stat::SUM_SQ] = R::madd(d, d, st[stat::SUM_SQ]);
+    if x < st[stat::X_MIN] {
+        st[stat::X_MIN] = x;
+    }
+    if x > st[stat::X_MAX] {
+        st[stat::X_MAX] = x;
+    }
+    if f[0] > st[stat::FORCE_MAX] {
+        st[stat::FORCE_MAX] = f[0];
+    }
+    let zero = R::ZERO;
+    if f[0] == zero && f[1] == zero {
+        st[stat::LOSS] = st[stat::LOSS] + R::ONE;
+    }
+    if f[1] < zero {
+        st[stat::BACK] = st[stat::BACK] + R::ONE;
     }
 }
 
@@ -170,6 +225,21 @@ impl<M: Model, R: Real, const L: usize> Block<M, R, L> {
         b
     }
 
+    /// The mesh forces `[drive, back]` of lane `i` at its current state and node `node`
+    /// ([`Model::contact_forces`] in the working precision).
+    #[inline(always)]
+    fn forces<K: PhaseSource<M, R>>(&self, ks: &K, node: usize, i: usize) -> [R; 2] {
+        let mut c = M::Consts::<R>::splat(R::ZERO);
+        for k in 0..M::Consts::<R>::LEN {
+            c[k] = self.c[k][i];
+        }
+        let mut y = M::State::<R>::splat(R::ZERO);
+        for k in 0..M::State::<R>::LEN {
+            y[k] = self.y[k][i];
+        }
+        M::contact_forces(&c, &ks.node(node, i), &y)
+    }
+
     /// Step `j` of the period for every lane: [`rk4_step`], `W` lanes at a time.
     ///
     /// The chunk count is a run-time value (`black_box`) so the chunk loop stays a loop: the
@@ -239,6 +309,8 @@ pub(crate) fn run_block<
     const CHECK: usize = rk4::TANGENT_CHECK_STEPS;
     let (tiny, big, ln_big) = rk4::tangent_scale_limits::<R>();
     let mut rescales = [0u32; L];
+    let keep_series = set.keep_series;
+    let mut stats = [[R::ZERO; STATS]; L];
     const REPORT_EVERY: usize = 16;
     let mut reported = 0usize;
     let d0 = M::initial_tangent();
@@ -248,9 +320,15 @@ pub(crate) fn run_block<
         for j in 0..s {
             if record_series && j % decim == 0 {
                 let at = (period - series_from) * ssp + j / decim;
+                let first = at == 0;
                 for (i, r) in records.iter_mut().enumerate() {
                     if alive[i] {
-                        r.series[at] = block.y[0][i].to_f64();
+                        let x = block.y[0][i];
+                        if keep_series {
+                            r.series[at] = x.to_f64();
+                        }
+                        let f = block.forces(ks, 2 * j, i);
+                        accumulate(&mut stats[i], x, f, first);
                     }
                 }
             }
@@ -312,6 +390,9 @@ pub(crate) fn run_block<
     }
     for i in 0..n_real {
         if alive[i] {
+            if ssp > 0 {
+                records[i].stats = stats[i].iter().map(|v| v.to_f64()).collect();
+            }
             records[i].log_sum = log_sum[i].to_f64();
             records[i].final_state = (0..dim).map(|k| block.y[k][i].to_f64()).collect();
         }

@@ -158,6 +158,8 @@ pub(crate) struct TrajectoryRecord {
     pub log_sum: f64,
     pub final_state: Vec<f64>,
     pub status: TrajectoryStatus,
+    /// The raw statistics ([`crate::backend::STATS`] values; zeros when diverged).
+    pub stats: Vec<f64>,
 }
 
 impl TrajectoryRecord {
@@ -168,6 +170,7 @@ impl TrajectoryRecord {
             log_sum: 0.0,
             final_state: vec![0.0; dim],
             status: TrajectoryStatus::Finished,
+            stats: vec![0.0; crate::backend::STATS],
         }
     }
 
@@ -177,6 +180,7 @@ impl TrajectoryRecord {
         self.series.iter_mut().for_each(|v| *v = 0.0);
         self.log_sum = 0.0;
         self.final_state.iter_mut().for_each(|v| *v = 0.0);
+        self.stats.iter_mut().for_each(|v| *v = 0.0);
         self.status = TrajectoryStatus::Diverged;
     }
 }
@@ -245,13 +249,19 @@ fn assemble(
         },
         final_state: Vec::with_capacity(n),
         status: Vec::with_capacity(n),
+        window_samples: settings.window_samples(),
+        stats: Vec::new(),
     };
+    let with_stats = settings.window_samples() > 0;
     for r in records {
         sol.poincare.extend_from_slice(&r.poincare);
         sol.series.extend_from_slice(&r.series);
         sol.lyapunov_log_sum.push(r.log_sum);
         sol.final_state.push(r.final_state);
         sol.status.push(r.status);
+        if with_stats {
+            sol.stats.extend_from_slice(&r.stats);
+        }
     }
     sol
 }

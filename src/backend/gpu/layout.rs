@@ -30,8 +30,21 @@ pub const DISPATCH_U32: [&str; 12] = [
     "series_stride", // S / ssp steps between samples (S when no series)
     "steps",         // S
     "groups",        // invocations with work (ceil(trajectories / LANES))
-    "series_len",    // ssp * series_periods
+    "series_len",    // ssp * series_periods when the series is kept, else 0
     "init",          // 1 on the first dispatch of a batch: start from the initial state
+];
+
+/// The fields of the `Stats` record inside `DevState`: the raw per-trajectory statistics, in
+/// the order of [`crate::backend::stat`].
+pub const STAT_NAMES: [&str; crate::backend::STATS] = [
+    "x_ref",
+    "x_min",
+    "x_max",
+    "sum",
+    "sum_sq",
+    "force_max",
+    "loss",
+    "back",
 ];
 
 /// The `T` fields of the `Dispatch` uniform, in order.
@@ -85,9 +98,10 @@ impl Layout {
         STEP_FIELDS.len() + self.consts.len() + self.state.len()
     }
 
-    /// Scalars in one `DevState` record: state, tangent, log sum, status.
+    /// Scalars in one `DevState` record: state, tangent, log sum, status, the raw statistics
+    /// ([`STAT_NAMES`]).
     pub fn state_fields(&self) -> usize {
-        2 * self.state.len() + 2
+        2 * self.state.len() + 2 + STAT_NAMES.len()
     }
 
     /// `vec4` records per RK4 step in the `nodes` buffer: the channels at nodes `2m + 1` and
@@ -119,9 +133,10 @@ impl Layout {
             "struct Trajectory {{\n{}    c: Consts,\n    y0: S,\n}}",
             fields(&STEP_FIELDS)
         );
+        let _ = writeln!(w, "struct Stats {{\n{}}}", fields(&STAT_NAMES));
         let _ = writeln!(
             w,
-            "struct DevState {{\n    y: S,\n    d: S,\n    log_sum: V,\n    status: V,\n}}"
+            "struct DevState {{\n    y: S,\n    d: S,\n    log_sum: V,\n    status: V,\n    st: Stats,\n}}"
         );
         let mut disp = String::new();
         for f in DISPATCH_U32 {

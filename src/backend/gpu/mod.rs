@@ -211,6 +211,12 @@ impl GpuBackend {
             lyapunov_periods: if s.lyapunov { s.recorded_periods() } else { 0 },
             final_state: vec![vec![0.0; dim]; n_total],
             status: vec![TrajectoryStatus::Finished; n_total],
+            window_samples: s.window_samples(),
+            stats: if s.window_samples() > 0 {
+                vec![0.0; n_total * crate::backend::STATS]
+            } else {
+                Vec::new()
+            },
         };
         if n_total == 0 {
             return Ok(sol);
@@ -537,10 +543,13 @@ fn convert<T: Scalar>(
             continue;
         }
         let i = start + k;
-        // DevState: y (dim), d (dim), log_sum, status.
+        // DevState: y (dim), d (dim), log_sum, status, the raw statistics.
         let y: Vec<f64> = (0..dim).map(|k| state.get(q, k)).collect();
         let log_sum = state.get(q, 2 * dim);
         let status = state.get(q, 2 * dim + 1);
+        let stats: Vec<f64> = (0..crate::backend::STATS)
+            .map(|k| state.get(q, 2 * dim + 2 + k))
+            .collect();
         if status == 2.0 {
             return Err(Error::Gpu(
                 "the adapter cut a shader loop short (steps were skipped); rerun with \
@@ -560,14 +569,23 @@ fn convert<T: Scalar>(
         let finite = y.iter().all(|a| a.is_finite())
             && log_sum.is_finite()
             && p_dst.iter().all(|a| a.is_finite())
-            && s_dst.iter().all(|a| a.is_finite());
+            && s_dst.iter().all(|a| a.is_finite())
+            && stats.iter().all(|a| a.is_finite());
+        let st = crate::backend::STATS;
+        let with_stats = !sol.stats.is_empty();
         if ok && finite {
+            if with_stats {
+                sol.stats[i * st..(i + 1) * st].copy_from_slice(&stats);
+            }
             sol.final_state[i] = y;
             sol.lyapunov_log_sum[i] = if s.lyapunov { log_sum } else { 0.0 };
             sol.status[i] = TrajectoryStatus::Finished;
         } else {
             p_dst.fill(0.0);
             s_dst.fill(0.0);
+            if with_stats {
+                sol.stats[i * st..(i + 1) * st].fill(0.0);
+            }
             sol.final_state[i] = vec![0.0; dim];
             sol.lyapunov_log_sum[i] = 0.0;
             sol.status[i] = TrajectoryStatus::Diverged;

@@ -58,7 +58,7 @@
 //! and the same combinations.
 
 use super::pairwise::{engaged_stiffness, mesh_accel, mesh_forces};
-use super::study::{mesh_consts, BACKLASH, NEG_TWO_XI};
+use super::study::{mesh_consts, NEG_TWO_XI};
 use super::Model;
 use crate::dynamics::params::TrajectoryParams;
 use crate::dynamics::rk4::{dead_zone_edges, Arith};
@@ -307,9 +307,10 @@ impl Model for MdofModel {
         )
     }
 
-    fn contact_forces(k: &[f64; 25], ph: &[f64; 11], y: &[f64; 10]) -> [f64; 2] {
+    #[inline(always)]
+    fn contact_forces<R: Arith>(k: &[R; 25], ph: &[R; 11], y: &[R; 10]) -> [R; 2] {
         // The pair-wise mesh force on the mesh deflection x (no per-trajectory relief here).
-        mesh_forces(k[BACKLASH], 0.0, ph, y[s::X])
+        mesh_forces::<R, false>(k, R::zero(), ph, y[s::X])
     }
 
     #[inline(always)]

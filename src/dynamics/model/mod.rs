@@ -188,12 +188,15 @@ pub trait Model: Copy + Send + Sync + 'static {
     /// The nondimensional mesh forces at state `y` and one node's channels: `[drive, back]`,
     /// the drive-side force (`>= 0`, the loaded flanks) and the back-side force (`<= 0`, the
     /// back flanks in contact across the backlash), in units of `K_m l` (so the static force is
-    /// `F_m`). Used by the analysis (dynamic factor, contact loss), not by the integrators.
-    fn contact_forces(
-        c: &Self::Consts<f64>,
-        ph: &Self::Phase<f64>,
-        y: &Self::State<f64>,
-    ) -> [f64; 2];
+    /// `F_m`). Used by the recording (the per-trajectory statistics the integrators accumulate
+    /// at the series samples: dynamic factor, contact loss) and by the analysis, never by the
+    /// right-hand side. Written over [`Arith`] so the CPU driver evaluates it in the working
+    /// precision; the model's WGSL part has the same arithmetic as `contact(c, ph, y)`.
+    fn contact_forces<R: Arith>(
+        c: &Self::Consts<R>,
+        ph: &Self::Phase<R>,
+        y: &Self::State<R>,
+    ) -> [R; 2];
 
     /// Tangent `d' = J(y) d` at the stage whose right-hand side gave `aux`.
     fn tangent<R: Arith>(

@@ -121,8 +121,9 @@ impl<const RELIEF: bool> Model for Pairwise<RELIEF> {
         ([y[1], a], aux)
     }
 
-    fn contact_forces(c: &[f64; 6], ph: &[f64; 11], y: &[f64; 2]) -> [f64; 2] {
-        mesh_forces(c[BACKLASH], c[RELIEF_C], ph, y[0])
+    #[inline(always)]
+    fn contact_forces<R: Arith>(c: &[R; 6], ph: &[R; 11], y: &[R; 2]) -> [R; 2] {
+        mesh_forces::<R, RELIEF>(c, c[RELIEF_C], ph, y[0])
     }
 
     #[inline(always)]
@@ -176,14 +177,32 @@ pub(crate) fn engaged_stiffness<R: Arith>(ph: &[R; 11], aux: &[R; 4]) -> R {
     ks + aux[SLOTS].nonzero_select(ph[K_BACK])
 }
 
-/// `[drive, back]` mesh forces at deflection `x` with half backlash `b` and `a` um of tip
-/// relief ([`Model::contact_forces`]).
-pub(crate) fn mesh_forces(b: f64, a: f64, ph: &[f64; 11], x: f64) -> [f64; 2] {
-    let drive: f64 = (0..SLOTS)
-        .map(|j| {
-            let e = a * ph[r_slot(j)] + ph[e_slot(j)];
-            ph[k_slot(j)] * (x - b - e).max(0.0)
-        })
-        .sum();
-    [drive, ph[K_BACK] * (x + b).min(0.0)]
+/// `[drive, back]` mesh forces at deflection `x` ([`Model::contact_forces`]) for the mesh
+/// constants `c` (the study model's order) and, with `RELIEF`, `a` um of tip relief: the
+/// penetrations of [`mesh_accel`] (the same operations), `drive = sum_j kbar_j p_j` accumulated
+/// as `madd(kbar_j, p_j, drive)` from pair 0, `back = kbar_back min(x + b, 0)`.
+#[inline(always)]
+pub(crate) fn mesh_forces<R: Arith, const RELIEF: bool>(
+    c: &[R],
+    a: R,
+    ph: &[R; 11],
+    x: R,
+) -> [R; 2] {
+    let zero = R::zero();
+    let u = x + c[NEG_BACKLASH];
+    let mut drive = zero;
+    for j in 0..SLOTS {
+        let e = if RELIEF {
+            R::madd(a, ph[r_slot(j)], ph[e_slot(j)])
+        } else {
+            ph[e_slot(j)]
+        };
+        let p = (u - e).max_sel(zero);
+        drive = if j == 0 {
+            ph[k_slot(j)] * p
+        } else {
+            R::madd(ph[k_slot(j)], p, drive)
+        };
+    }
+    [drive, ph[K_BACK] * (x + c[BACKLASH]).min_sel(zero)]
 }

@@ -72,11 +72,12 @@ impl Model for StudyModel {
         ([y[1], a], f)
     }
 
-    fn contact_forces(c: &[f64; 5], ph: &[f64; 2], y: &[f64; 2]) -> [f64; 2] {
+    #[inline(always)]
+    fn contact_forces<R: Arith>(c: &[R; 5], ph: &[R; 2], y: &[R; 2]) -> [R; 2] {
         let x = y[0];
         [
-            ph[0] * (x - c[BACKLASH]).max(0.0),
-            ph[0] * (x + c[BACKLASH]).min(0.0),
+            ph[0] * (x + c[NEG_BACKLASH]).max_sel(R::zero()),
+            ph[0] * (x + c[BACKLASH]).min_sel(R::zero()),
         ]
     }
 
