@@ -41,7 +41,8 @@ pub struct Peak {
 
 struct Cache {
     planner: FftPlanner<f64>,
-    windows: HashMap<usize, Rc<Vec<f64>>>,
+    /// The Hann window of each length and the sum of its weights.
+    windows: HashMap<usize, Rc<(Vec<f64>, f64)>>,
     /// `e^{-2 pi i k / n}` for `k = 0..=n/2`, per even `n` (the real-FFT post-processing).
     twiddles: HashMap<usize, Rc<Vec<Complex<f64>>>>,
     buffer: Vec<Complex<f64>>,
@@ -77,14 +78,18 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
         let window = cache
             .windows
             .entry(n)
-            .or_insert_with(|| Rc::new(hann(n)))
+            .or_insert_with(|| {
+                let w = hann(n);
+                let sum = w.iter().sum();
+                Rc::new((w, sum))
+            })
             .clone();
         let mean = if n > 0 {
             series.iter().sum::<f64>() / n as f64
         } else {
             0.0
         };
-        let value = |j: usize| (series[j] - mean) * window[j];
+        let value = |j: usize| (series[j] - mean) * window.0[j];
         cache.bins.clear();
         if n >= 4 && n % 2 == 0 {
             // Real input of even length: one complex FFT of length n/2 on
@@ -116,13 +121,18 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
             }
             fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
             let z = &cache.buffer;
-            for k in 0..=m {
-                let zk = z[k % m];
-                let zc = z[(m - k) % m].conj();
+            // Bins 0 and m read z_0 twice (indices mod m); the loop between needs no modulo
+            // (an integer division per bin cost more than the FFT).
+            let split = |zk: Complex<f64>, zc: Complex<f64>, t: Complex<f64>| {
                 let e = (zk + zc) * 0.5;
                 let o = (zk - zc) * Complex::new(0.0, -0.5);
-                cache.bins.push(e + tw[k] * o);
+                e + t * o
+            };
+            cache.bins.push(split(z[0], z[0].conj(), tw[0]));
+            for k in 1..m {
+                cache.bins.push(split(z[k], z[m - k].conj(), tw[k]));
             }
+            cache.bins.push(split(z[0], z[0].conj(), tw[m]));
         } else if n > 0 {
             cache.buffer.clear();
             cache
@@ -138,7 +148,7 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
             let (buf, bins) = (&cache.buffer, &mut cache.bins);
             bins.extend_from_slice(&buf[..half]);
         }
-        let wsum: f64 = window.iter().sum();
+        let wsum = window.1;
         let scale = if wsum > 0.0 { 2.0 / wsum } else { 0.0 };
         f(&cache.bins, scale)
     })
@@ -181,14 +191,23 @@ pub fn dominant_frequency_ratio(series: &[f64], samples_per_period: u32) -> Opti
         if bins.len() < 2 {
             return None;
         }
-        let (k, _) = bins
-            .iter()
-            .enumerate()
-            .skip(1)
-            .max_by(|a, b| a.1.norm_sqr().total_cmp(&b.1.norm_sqr()))?;
+        // One pass: the strongest bin after DC (the last of equals, as `max_by`) and the
+        // largest of all.
+        let (mut k, mut best) = (1, bins[1].norm_sqr());
+        let mut max_all = bins[0].norm_sqr().max(best);
+        for (j, c) in bins.iter().enumerate().skip(2) {
+            let q = c.norm_sqr();
+            if q >= best {
+                (k, best) = (j, q);
+            }
+            max_all = max_all.max(q);
+        }
+        if !best.is_finite() {
+            return None;
+        }
+        let max_all = max_all.sqrt();
         let lo = k.saturating_sub(1);
         let hi = (k + 2).min(bins.len());
-        let max_all = bins.iter().map(|c| c.norm_sqr()).fold(0.0, f64::max).sqrt();
         let mags: Vec<f64> = bins[lo..hi].iter().map(|c| c.norm_sqr().sqrt()).collect();
         let m = mags[k - lo];
         if !(m > max_all * 1e-12 && m > 1e-300) {
