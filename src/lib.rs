@@ -60,6 +60,7 @@ compile_error!(
 
 pub mod analysis;
 pub mod backend;
+pub mod basins;
 pub mod config;
 pub mod contact;
 pub mod dynamics;

@@ -15,6 +15,9 @@ pub const SIMULATE_SUMMARY_FORMAT: &str = "gearwear-simulate-summary/1";
 /// Format tag of `gearwear response`'s `response.json` and `--json` (their `format` field).
 pub const RESPONSE_FORMAT: &str = "gearwear-response/1";
 
+/// Format tag of `gearwear basins`' `basins.json` and `--json` (their `format` field).
+pub const BASINS_FORMAT: &str = "gearwear-basins/1";
+
 /// Format tag of the Fourier stiffness file (`fourier.json` of `gearwear stiffness --out`, the
 /// `fourier` object of its `--json`, read back by `--stiffness FILE`). The file itself carries no tag: its reader rejects unknown
 /// keys, so a tag field would break older readers; a new layout gets a new tag here.
@@ -56,6 +59,11 @@ pub const FORMAT_VERSIONS: &[FormatVersion] = &[
     FormatVersion {
         output: "response response.json and --json",
         tag: RESPONSE_FORMAT,
+        carried_in: "`format`",
+    },
+    FormatVersion {
+        output: "basins basins.json and --json",
+        tag: BASINS_FORMAT,
         carried_in: "`format`",
     },
     FormatVersion {

@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
+mod basins;
 mod config;
 mod contact;
 mod devices;
@@ -58,6 +59,9 @@ pub enum Command {
     /// Frequency-response curves: sweep w_h (or the load, the damping) up and down carrying
     /// the state, with jumps and the hysteresis band.
     Response(Box<response::Args>),
+    /// Basins of attraction over a grid of initial states: the attractors, their basin
+    /// fractions, the basin image, and the fractions continued against wear or load.
+    Basins(Box<basins::Args>),
     /// Integrate an ensemble (sweeps or Monte Carlo) on the CPU or the GPU.
     Ensemble(Box<ensemble::Args>),
     /// Merge the outputs of ensemble shards into one result.
@@ -174,6 +178,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a, &g),
         Command::Ensemble(a) => ensemble::run(*a, &g),
         Command::Response(a) => response::run(*a, &g),
+        Command::Basins(a) => basins::run(*a, &g),
         Command::Merge(a) => merge::run(a, &g),
         Command::Nondim(a) => nondim::run(a, &g),
         Command::Modes(a) => modes::run(a, &g),

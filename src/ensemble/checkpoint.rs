@@ -37,6 +37,7 @@ pub const OWNED: &[&str] = &[
     "summary.json",
     "bifurcation.csv",
     "bifurcation.svg",
+    "bifurcation.png",
     "regime_map.svg",
     "wear_bins.csv",
     "non_periodic_vs_wear.svg",

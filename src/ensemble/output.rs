@@ -27,8 +27,11 @@ pub const SUMMARY_FORMAT: &str = "gearwear-ensemble-summary/1";
 
 /// Most Poincaré points per trajectory kept for the bifurcation diagram.
 pub const BIFURCATION_POINTS: usize = 64;
-/// Most points drawn in `bifurcation.svg` (the CSV has all).
+/// Most points drawn in the bifurcation diagram (the CSV has all).
 pub const MAX_PLOT_POINTS: usize = 200_000;
+/// Above this many points the bifurcation diagram is a PNG raster (`bifurcation.png`), not an
+/// SVG: an SVG of 2·10^5 dots is about 19 MB, the PNG a few hundred kB.
+pub const SVG_MAX_POINTS: usize = 10_000;
 /// Most cells drawn in `regime_map.svg`.
 pub const MAX_MAP_CELLS: u64 = 262_144;
 /// Wear-cycle bins when wear cycles vary continuously.
@@ -670,8 +673,9 @@ fn write_wear_outputs(
     Ok(())
 }
 
-/// `bifurcation.csv` (every kept Poincaré point) and `bifurcation.svg` (at most
-/// [`MAX_PLOT_POINTS`] of them) of a 1-D sweep.
+/// `bifurcation.csv` (every kept Poincaré point) and the diagram of at most
+/// [`MAX_PLOT_POINTS`] of them: `bifurcation.svg` up to [`SVG_MAX_POINTS`] points,
+/// `bifurcation.png` above (a stale diagram of the other format is removed).
 fn write_bifurcation(
     out: &Path,
     spec: &EnsembleSpec,
@@ -711,14 +715,27 @@ fn write_bifurcation(
     }
     w.finish()?;
     files.push("bifurcation.csv".into());
-    Plot::new(
+    let dense = pts.len() > SVG_MAX_POINTS;
+    let plot = Plot::new(
         &format!("Bifurcation diagram: Poincare x against {}", s.param.name()),
         s.param.label(),
         "Poincare section x (-)",
     )
-    .points("", pts, 1)
-    .save_svg(&out.join("bifurcation.svg"))?;
-    files.push("bifurcation.svg".into());
+    .points("", pts, 1);
+    let (name, stale) = if dense {
+        plot.save_png(&out.join("bifurcation.png"))?;
+        ("bifurcation.png", "bifurcation.svg")
+    } else {
+        plot.save_svg(&out.join("bifurcation.svg"))?;
+        ("bifurcation.svg", "bifurcation.png")
+    };
+    match std::fs::remove_file(out.join(stale)) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            return Err(Error::io(&out.join(stale), e));
+        }
+        _ => {}
+    }
+    files.push(name.into());
     Ok(())
 }
 

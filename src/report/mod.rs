@@ -1,4 +1,4 @@
-//! Reports people can look at: CSV, JSON and SVG plots, all written atomically.
+//! Reports people can look at: CSV, JSON, SVG plots and PNG rasters, all written atomically.
 
 pub mod atomic;
 pub mod beyond;
@@ -7,6 +7,7 @@ pub mod mdof_study;
 pub mod outdir;
 pub mod pairwise_study;
 pub mod plot;
+pub mod raster;
 pub mod reproduce;
 pub mod trajectory;
 

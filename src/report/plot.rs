@@ -160,6 +160,7 @@ impl Plot {
 
     /// Render to an SVG string.
     pub fn to_svg(&self) -> Result<String> {
+        super::raster::ensure_fonts()?;
         let mut out = String::new();
         {
             let root = SVGBackend::with_string(&mut out, self.size).into_drawing_area();
@@ -174,6 +175,16 @@ impl Plot {
     /// Render and write atomically to `path` (an `.svg` file).
     pub fn save_svg(&self, path: &Path) -> Result<()> {
         super::write_text_atomic(path, &self.to_svg()?)
+    }
+
+    /// Render to PNG bytes (for plots too dense for a small SVG: many thousands of points).
+    pub fn to_png(&self) -> Result<Vec<u8>> {
+        super::raster::render_png(self.size, |root| self.draw(root))
+    }
+
+    /// Render and write atomically to `path` (a `.png` file).
+    pub fn save_png(&self, path: &Path) -> Result<()> {
+        super::write_atomic(path, &self.to_png()?)
     }
 
     fn draw<DB: DrawingBackend>(
