@@ -1,0 +1,121 @@
+//! `gearwear basins` from the command line: the JSON keys of issue 10, the basin PNG, the
+//! labels file, a continuation, and clear errors that name the flag.
+
+use std::process::Output;
+
+fn gearwear(args: &[&str]) -> Output {
+    assert_cmd::Command::cargo_bin("gearwear")
+        .unwrap()
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+const SMALL: [&str; 10] = [
+    "basins",
+    "--x0",
+    "-1:1:16",
+    "--v0",
+    "-1:1:12",
+    "--periods",
+    "300",
+    "--transient",
+    "220",
+    "--points=64",
+];
+
+#[test]
+fn a_small_map_writes_json_png_and_labels() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("b");
+    let mut args = SMALL.to_vec();
+    args.extend(["--out", out.to_str().unwrap(), "--labels"]);
+    let o = gearwear(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("basins.json")).unwrap()).unwrap();
+    assert_eq!(json["format"], "gearwear-basins/1");
+    assert_eq!(json["grid"]["x0"]["n"], 16);
+    assert_eq!(json["grid"]["v0"]["n"], 12);
+    let atts = json["attractors"].as_array().unwrap();
+    assert!(!atts.is_empty());
+    let mut total = json["diverged"]["count"].as_u64().unwrap();
+    for a in atts {
+        for key in ["id", "class", "fraction", "points", "fraction_ci95"] {
+            assert!(a.get(key).is_some(), "{key} missing in {a}");
+        }
+        if a["class"] == "periodic" {
+            let n = a["period"].as_u64().unwrap() as usize;
+            assert_eq!(a["points"].as_array().unwrap().len(), n);
+        }
+        total += a["count"].as_u64().unwrap();
+    }
+    assert_eq!(total, 16 * 12);
+    let png = std::fs::read(out.join("basins.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let labels = std::fs::read(out.join("labels.u16")).unwrap();
+    assert_eq!(labels.len(), 2 * 16 * 12);
+    // Every label is 0 (diverged) or an attractor's id.
+    let ids: Vec<u64> = atts.iter().map(|a| a["id"].as_u64().unwrap()).collect();
+    for c in labels.chunks_exact(2) {
+        let l = u16::from_le_bytes([c[0], c[1]]) as u64;
+        assert!(l == 0 || ids.contains(&l), "{l}");
+    }
+}
+
+#[test]
+fn a_continuation_against_the_load_writes_one_image_per_value_and_the_fractions() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("c");
+    let mut args = SMALL.to_vec();
+    args.extend([
+        "--continue",
+        "load=0.04:0.05:2",
+        "--out",
+        out.to_str().unwrap(),
+        "--json",
+    ]);
+    let o = gearwear(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(json["parameter"], "load");
+    assert_eq!(json["values"], serde_json::json!([0.04, 0.05]));
+    assert_eq!(json["steps"].as_array().unwrap().len(), 2);
+    for f in json["fractions"].as_array().unwrap() {
+        assert_eq!(f["fraction"].as_array().unwrap().len(), 2);
+    }
+    for name in [
+        "basins_0.png",
+        "basins_1.png",
+        "basin_fractions.svg",
+        "basins.json",
+    ] {
+        assert!(out.join(name).is_file(), "{name}");
+    }
+}
+
+#[test]
+fn bad_input_gets_an_error_naming_the_flag() {
+    for (extra, flag) in [
+        (vec!["--x0", "-1:1:0"], "--x0"),
+        (vec!["--v0", "1:-1:10"], "--v0"),
+        (vec!["--periods", "0"], "--periods"),
+        (vec!["--continue", "load=0.04:0.04:1"], "--continue"),
+        (vec!["--continue", "omega=1:2:3"], "--continue"),
+        (vec!["--points", "5"], "--points"),
+        (vec!["--tolerance", "0"], "--tolerance"),
+        (vec!["--labels"], "--labels"),
+    ] {
+        let mut args = vec!["basins", "--x0", "-1:1:4", "--v0", "-1:1:4"];
+        args.extend(extra.iter().copied());
+        let o = gearwear(&args);
+        assert!(!o.status.success(), "{extra:?} succeeded");
+        let e = stderr(&o);
+        assert!(e.contains(flag), "{extra:?}: {e}");
+        assert!(!e.contains("panicked"), "{e}");
+    }
+}
