@@ -348,39 +348,8 @@ pub fn basin_map(
         let sol = backend.solve(&problem, &|_| {})?;
         let t1 = std::time::Instant::now();
         solve_s += (t1 - t0).as_secs_f64();
-        // In parallel against the catalogue as it stands; the unmatched keep their signature.
-        let found: Vec<std::result::Result<u16, Signature>> = (0..problem.len())
-            .into_par_iter()
-            .map(|i| {
-                let sec: Vec<f64> = sol.section_of(i).flatten().copied().collect();
-                let sig = signature(&sec, dim, sol.status[i] == TrajectoryStatus::Diverged, &m);
-                cat.find(&sig, &m).ok_or(sig)
-            })
-            .collect();
-        // In grid order, the new ones.
-        for (i, f) in found.into_iter().enumerate() {
-            let label = match f {
-                Ok(l) => l,
-                Err(sig) => match cat.find(&sig, &m) {
-                    Some(l) => l,
-                    None => {
-                        let class = match &sig {
-                            Signature::Aperiodic(_) => aperiodic_class(&sol, i, &problem),
-                            _ => Regime::Periodic,
-                        };
-                        cat.insert(sig, start + i, class).ok_or_else(|| {
-                            Error::Numerical(format!(
-                                "basins: more than {} distinct attractors; the matching \
-                                 tolerances are too tight for this motion (raise \
-                                 --aperiodic-tolerance or --tolerance)",
-                                catalogue::MAX_ATTRACTORS
-                            ))
-                        })?
-                    }
-                },
-            };
-            labels[start + i] = label;
-        }
+        let batch_labels = match_batch(&sol, &problem, start, &mut cat, &m)?;
+        labels[start..end].copy_from_slice(&batch_labels);
         match_s += t1.elapsed().as_secs_f64();
         start = end;
         progress(start, total);
@@ -406,6 +375,54 @@ pub fn basin_map(
         solve_seconds: solve_s,
         match_seconds: match_s,
     })
+}
+
+/// The host work of one batch: the label of each of `sol`'s trajectories (grid indices from
+/// `first_index`), adding the new attractors to `cat`. Signatures and matching against the
+/// catalogue as it stands run under rayon; the trajectories that matched nothing are then
+/// matched or added in grid order, so the result does not depend on the thread count.
+pub fn match_batch(
+    sol: &crate::backend::EnsembleSolution,
+    problem: &EnsembleProblem,
+    first_index: usize,
+    cat: &mut Catalogue,
+    m: &Matching,
+) -> Result<Vec<u16>> {
+    let dim = sol.dim;
+    let snapshot: &Catalogue = cat;
+    let found: Vec<std::result::Result<u16, Signature>> = (0..sol.len)
+        .into_par_iter()
+        .map(|i| {
+            let sec: Vec<f64> = sol.section_of(i).flatten().copied().collect();
+            let sig = signature(&sec, dim, sol.status[i] == TrajectoryStatus::Diverged, m);
+            snapshot.find(&sig, m).ok_or(sig)
+        })
+        .collect();
+    let mut labels = Vec::with_capacity(sol.len);
+    for (i, f) in found.into_iter().enumerate() {
+        let label = match f {
+            Ok(l) => l,
+            Err(sig) => match cat.find(&sig, m) {
+                Some(l) => l,
+                None => {
+                    let class = match &sig {
+                        Signature::Aperiodic(_) => aperiodic_class(sol, i, problem),
+                        _ => Regime::Periodic,
+                    };
+                    cat.insert(sig, first_index + i, class).ok_or_else(|| {
+                        Error::Numerical(format!(
+                            "basins: more than {} distinct attractors; the matching \
+                             tolerances are too tight for this motion (raise \
+                             --aperiodic-tolerance or --tolerance)",
+                            catalogue::MAX_ATTRACTORS
+                        ))
+                    })?
+                }
+            },
+        };
+        labels.push(label);
+    }
+    Ok(labels)
 }
 
 /// The classifier's regime for a first member of an aperiodic attractor (chaotic,
