@@ -41,8 +41,16 @@ fn spec(n: usize, precision: Precision) -> BasinSpec {
         psi_rad: d.psi_rad,
         base: TrajectoryParams::study_light_load(),
         grid: BasinGrid {
-            x0: Axis { lo: -1.0, hi: 1.0, n },
-            v0: Axis { lo: -1.0, hi: 1.0, n },
+            x0: Axis {
+                lo: -1.0,
+                hi: 1.0,
+                n,
+            },
+            v0: Axis {
+                lo: -1.0,
+                hi: 1.0,
+                n,
+            },
         },
         settings: IntegrationSettings {
             steps_per_period: d.steps_per_period,

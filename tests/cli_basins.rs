@@ -119,3 +119,37 @@ fn bad_input_gets_an_error_naming_the_flag() {
         assert!(!e.contains("panicked"), "{e}");
     }
 }
+
+/// Dense pictures are PNG rasters: a 1-D sweep of 200 trajectories keeps 64 Poincaré points
+/// each (12 800 > 10^4), so its bifurcation diagram is `bifurcation.png`; 100 trajectories
+/// (6 400 points) stay `bifurcation.svg`, and the stale PNG of the earlier run is removed.
+#[test]
+fn a_dense_bifurcation_diagram_is_a_png_and_a_sparse_one_an_svg() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("e");
+    let run = |n: usize| {
+        let sweep = format!("omega=0.8:1.2:{n}");
+        let o = gearwear(&[
+            "ensemble",
+            "--sweep",
+            &sweep,
+            "--periods",
+            "200",
+            "--transient",
+            "100",
+            "--out",
+            out.to_str().unwrap(),
+            "--force",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    };
+    run(200);
+    let png = std::fs::read(out.join("bifurcation.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(!out.join("bifurcation.svg").exists());
+    // Far smaller than the SVG of the same dots would be (about 95 bytes a dot).
+    assert!(png.len() < 12_800 * 20, "{} bytes", png.len());
+    run(100);
+    assert!(out.join("bifurcation.svg").is_file());
+    assert!(!out.join("bifurcation.png").exists());
+}

@@ -14,9 +14,10 @@
 //! * **Aperiodic** (chaotic, quasi-periodic or unresolved motion): the section's statistics —
 //!   per component mean and standard deviation, and its extent — against those of the
 //!   catalogued aperiodic attractors: the same attractor when `max_c (|dmean_c| + |dstd_c|)` is
-//!   at most `aperiodic * extent` (the larger extent of the two). The statistics of a few
-//!   hundred points of one chaotic set scatter by a few per cent of its extent; distinct
-//!   coexisting chaotic sets differ by far more.
+//!   at most `aperiodic * extent` (the larger extent of the two). The statistics of a hundred
+//!   points of one chaotic set scatter by up to about a tenth of its extent; distinct
+//!   coexisting chaotic sets usually differ by more (a coarse test: two chaotic sets with alike
+//!   statistics are merged).
 //! * **Diverged**: the integration left the divergence bound (or gave non-finite points):
 //!   label 0, never an attractor.
 
@@ -45,7 +46,9 @@ pub struct Matching {
 impl Matching {
     /// Defaults for a precision: `tolerance` ten times the classifier's return tolerance
     /// (1e-5 in f64, 1e-3 in f32) — the classifier's own test with a margin for sections that
-    /// still converge slowly —, `proximity` 1e-2 and `aperiodic` 0.1.
+    /// still converge slowly —, `proximity` 1e-2 and `aperiodic` 0.25 (the statistics of 96
+    /// section points of the worn pair-wise pair's chaotic set scatter by up to about 0.12 of
+    /// its extent from one initial state to the next; 0.1 split it into spurious attractors).
     pub fn default_for(precision: crate::dynamics::Precision) -> Matching {
         let rel = match precision {
             crate::dynamics::Precision::F64 => crate::analysis::poincare::RETURN_TOLERANCE_F64,
@@ -54,7 +57,7 @@ impl Matching {
         Matching {
             tolerance: 10.0 * rel,
             proximity: 1e-2,
-            aperiodic: 0.1,
+            aperiodic: 0.25,
         }
     }
 }

@@ -61,7 +61,7 @@ pub struct Args {
     pub proximity: f64,
     /// Aperiodic attractors: statistics (mean + std per component) within this fraction of
     /// the section's extent are the same attractor.
-    #[arg(long, default_value_t = 0.1)]
+    #[arg(long, default_value_t = 0.25)]
     pub aperiodic_tolerance: f64,
     /// Continuation: attractors of neighbouring values within this Hausdorff distance (state
     /// units, max norm) are the same attractor.
@@ -651,9 +651,14 @@ fn print_map(map: &BasinMap, meta: &Meta) {
         map.attractors.len()
     );
     for (a, f) in map.attractors.iter().zip(&map.fractions) {
-        let p = a.points.first().map_or(String::new(), |p| {
-            format!(" at x = {:+.5}, x' = {:+.5}", p[0], p[1])
-        });
+        let p = match (&a.features, a.points.first()) {
+            (Some(f), _) => format!(
+                ", section mean x = {:+.5}, x' = {:+.5}, extent {:.4}",
+                f.mean[0], f.mean[1], f.extent
+            ),
+            (None, Some(p)) => format!(" at x = {:+.5}, x' = {:+.5}", p[0], p[1]),
+            (None, None) => String::new(),
+        };
         println!(
             "  {}: {}{p}, basin fraction {:.4} (95 % [{:.4}, {:.4}])",
             a.id,

@@ -731,7 +731,7 @@ fn write_bifurcation(
     };
     match std::fs::remove_file(out.join(stale)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            return Err(Error::io(&out.join(stale), e));
+            return Err(Error::io(out.join(stale), e));
         }
         _ => {}
     }
