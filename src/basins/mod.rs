@@ -278,11 +278,20 @@ impl Fraction {
         let denom = 1.0 + z2 / n;
         let centre = (p + z2 / (2.0 * n)) / denom;
         let half = Z95 / denom * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt();
+        // At k = 0 (k = n) the lower (upper) end is exactly 0 (1); the formula leaves round-off.
         Fraction {
             count,
             fraction: p,
-            low: (centre - half).max(0.0),
-            high: (centre + half).min(1.0),
+            low: if count == 0 {
+                0.0
+            } else {
+                (centre - half).max(0.0)
+            },
+            high: if count >= total {
+                1.0
+            } else {
+                (centre + half).min(1.0)
+            },
         }
     }
 }
