@@ -324,7 +324,12 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     };
     match continued {
         None => {
-            let map = basin_map(&first, backend.as_ref(), &|_, _| {})?;
+            let quiet = args.json;
+            let map = basin_map(&first, backend.as_ref(), &|done, total| {
+                if !quiet && total > first.batch_len() {
+                    eprintln!("basins: {done} of {total} initial states");
+                }
+            })?;
             let json = single_json(&map, &meta, args.labels);
             if let Some(dir) = &args.out {
                 gearwear::report::write_json_atomic(&dir.join("basins.json"), &json)?;
@@ -367,7 +372,11 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
                 },
                 backend.as_ref(),
                 args.continuation_threshold,
-                &|_, _, _| {},
+                &|k, done, total| {
+                    if !args.json && done == total {
+                        eprintln!("basins: value {} of {} done", k + 1, values.len());
+                    }
+                },
             )?;
             let json = continuation_json(&c, &meta, args.labels);
             if let Some(dir) = &args.out {
