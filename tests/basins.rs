@@ -311,3 +311,67 @@ fn bad_input_names_the_flag() {
         .to_string();
     assert!(e.contains("--tolerance"), "{e}");
 }
+
+/// The multi-DOF model on rigid bearings without shafts is the pair-wise model bit for bit in
+/// `(x, x')` with the other eight coordinates exactly 0 (tests/mdof.rs), so its basin map over
+/// the mesh deflection and its velocity — matched on the whole 10-component state — has the
+/// pair-wise model's labels exactly.
+#[test]
+fn rigid_multi_dof_basins_are_the_pairwise_basins() {
+    use gearwear::dynamics::lumped::{LumpedSystem, MdofConfig};
+    let config = gearwear::config::Config {
+        mdof: MdofConfig::rigid(),
+        ..gearwear::config::Config::default()
+    };
+    let curve = gearwear::report::trajectory::pairwise_stiffness(&config, 0.0)
+        .unwrap()
+        .0;
+    let grid = BasinGrid {
+        x0: Axis {
+            lo: -1.0,
+            hi: 1.0,
+            n: 24,
+        },
+        v0: Axis {
+            lo: -1.0,
+            hi: 1.0,
+            n: 24,
+        },
+    };
+    let spec = |model: ModelKind, mp: [f64; 16]| BasinSpec {
+        model,
+        table: curve.clone().with_model(model).unwrap().table(128).unwrap(),
+        psi_rad: 0.0,
+        base: TrajectoryParams {
+            model_params: mp,
+            ..TrajectoryParams::study_light_load()
+        },
+        grid,
+        settings: settings(400, 300, 96, Precision::F64),
+        matching: Matching::default_for(Precision::F64),
+        batch: 4096,
+    };
+    let rigid = LumpedSystem::from_config(&config).unwrap().model_params();
+    let pw = basin_map(
+        &spec(ModelKind::Pairwise, [0.0; 16]),
+        &CpuBackend::new(),
+        &|_, _| {},
+    )
+    .unwrap();
+    let md = basin_map(
+        &spec(ModelKind::Mdof, rigid),
+        &CpuBackend::new(),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert!(pw.attractors.len() >= 2, "{:?}", pw.attractors);
+    assert_eq!(pw.labels, md.labels);
+    for (a, b) in pw.attractors.iter().zip(&md.attractors) {
+        assert_eq!(a.period, b.period);
+        for (p, q) in a.points.iter().zip(&b.points) {
+            assert_eq!(q.len(), 10);
+            assert_eq!(&q[..2], &p[..]);
+            assert!(q[2..].iter().all(|&c| c == 0.0), "{q:?}");
+        }
+    }
+}
