@@ -7,7 +7,8 @@
 //! state) between their representative section points: 0 for the same orbit met at another
 //! phase, small for an orbit that moved a little with the parameter, and defined between
 //! orbits of different periods and chaotic sets alike (a period doubling keeps the id when the
-//! new orbit lies within the threshold of the old one). Pairs are matched greedily from the
+//! new orbit lies within the threshold of the old one). Between two aperiodic attractors it is
+//! the difference of their section statistics instead ([`attractor_distance`]). Pairs are matched greedily from the
 //! smallest distance up, each attractor at most once, and only below the threshold; an
 //! attractor without a partner gets a new id.
 
@@ -35,8 +36,26 @@ pub fn hausdorff(a: &[f64], b: &[f64], dim: usize) -> f64 {
     directed(a, b).max(directed(b, a))
 }
 
+/// The distance between two attractors (state units): between two aperiodic ones the
+/// difference of their section statistics, `max_c (|dmean_c| + |dstd_c|)` (the Hausdorff
+/// distance of two samples of a chaotic set is small whenever one sample lies inside the
+/// other's cloud, even for a small set inside a large one; their statistics tell them apart);
+/// otherwise the [`hausdorff`] distance of the representative points.
+pub fn attractor_distance(
+    a: &super::catalogue::Attractor,
+    b: &super::catalogue::Attractor,
+    dim: usize,
+) -> f64 {
+    match (&a.features, &b.features) {
+        (Some(f), Some(g)) => (0..dim)
+            .map(|c| (f.mean[c] - g.mean[c]).abs() + (f.std[c] - g.std[c]).abs())
+            .fold(0.0, f64::max),
+        _ => hausdorff(a.flat_points(), b.flat_points(), dim),
+    }
+}
+
 /// For each attractor of `next`, the index in `prev` it continues, or `None` (a new one):
-/// greedy by increasing Hausdorff distance, one partner each, distance `<= threshold`.
+/// greedy by increasing [`attractor_distance`], one partner each, distance `<= threshold`.
 pub fn match_attractors(
     prev: &[super::catalogue::Attractor],
     next: &[super::catalogue::Attractor],
@@ -46,7 +65,7 @@ pub fn match_attractors(
     let mut pairs = Vec::new();
     for (j, b) in next.iter().enumerate() {
         for (i, a) in prev.iter().enumerate() {
-            let d = hausdorff(a.flat_points(), b.flat_points(), dim);
+            let d = attractor_distance(a, b, dim);
             if d <= threshold {
                 pairs.push((d, i, j));
             }
