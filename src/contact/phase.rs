@@ -52,22 +52,62 @@ impl PairPhase {
             ));
         }
         let pair = GearPair::new(config)?;
-        let l = reference_length_m(config)?;
         let panels = config.stiffness.quadrature_panels;
         let unworn = mesh_curve(&pair, samples_per_period, panels, None);
-        let km = unworn.mean_n_per_m();
         let g = pair.contact_length_m;
-        let mut back: Vec<f64> = unworn.pair_n_per_m.iter().map(|k| k / km).collect();
-        back.push(pair_stiffness_total(&pair, g, None, panels) / km);
-        let (mut kbar, grid) = match wear {
-            None => (back.clone(), unworn.grid),
+        let mut back = unworn.pair_n_per_m.clone();
+        back.push(pair_stiffness_total(&pair, g, None, panels));
+        let worn = match wear {
+            None => back.clone(),
             Some(w) => {
-                let worn = mesh_curve(&pair, samples_per_period, panels, Some(w));
-                let mut k: Vec<f64> = worn.pair_n_per_m.iter().map(|k| k / km).collect();
-                k.push(pair_stiffness_total(&pair, g, Some(w), panels) / km);
-                (k, worn.grid)
+                let mut k = mesh_curve(&pair, samples_per_period, panels, Some(w)).pair_n_per_m;
+                k.push(pair_stiffness_total(&pair, g, Some(w), panels));
+                k
             }
         };
+        Self::from_pair_stiffness(config, wear, samples_per_period, &back, &worn)
+    }
+
+    /// Build from pair stiffnesses computed elsewhere (the dynamic wear loop's fast worn
+    /// stiffness, [`crate::wear::dynamic::WornStiffness`]): `unworn_n_per_m` and
+    /// `worn_n_per_m` hold the pair stiffness (N/m) at every grid position `i p_b / M < g`
+    /// and, last, at the exit `g`; `wear` gives the deviations. The same tables as
+    /// [`PairPhase::build`] when the stiffnesses are the same.
+    pub fn from_pair_stiffness(
+        config: &Config,
+        wear: Option<[&ToothWear; 2]>,
+        samples_per_period: usize,
+        unworn_n_per_m: &[f64],
+        worn_n_per_m: &[f64],
+    ) -> Result<PairPhase> {
+        if !(16..=16384).contains(&samples_per_period) {
+            return Err(Error::invalid(
+                "samples_per_period",
+                samples_per_period,
+                "integer in [16, 16384]",
+            ));
+        }
+        let pair = GearPair::new(config)?;
+        let l = reference_length_m(config)?;
+        let grid = crate::stiffness::ContactGrid::new(&pair, samples_per_period);
+        let n = grid.positions_m.len();
+        if unworn_n_per_m.len() != n + 1 || worn_n_per_m.len() != n + 1 {
+            return Err(Error::Inconsistent(format!(
+                "pair phase data: {} unworn and {} worn stiffnesses for {} grid positions and \
+                 the exit",
+                unworn_n_per_m.len(),
+                worn_n_per_m.len(),
+                n
+            )));
+        }
+        let m = samples_per_period;
+        let km = (0..m)
+            .map(|i| grid.pairs_at(i).map(|j| unworn_n_per_m[j]).sum::<f64>())
+            .sum::<f64>()
+            / m as f64;
+        let g = pair.contact_length_m;
+        let back: Vec<f64> = unworn_n_per_m.iter().map(|k| k / km).collect();
+        let mut kbar: Vec<f64> = worn_n_per_m.iter().map(|k| k / km).collect();
         let dev = flank_deviations(config, &pair, wear)?;
         let mut ebar: Vec<f64> = grid
             .positions_m

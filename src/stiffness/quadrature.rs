@@ -84,3 +84,48 @@ pub fn integrate<const N: usize>(
     }
     out
 }
+
+/// The abscissae and weights `(x, w)` that [`integrate`] uses on `[a, b]` with `breaks` and
+/// `panels`, in its order, so that `sum w f(x)` is its result up to the order of the
+/// roundings (the 2-point rule's `half (f_a + f_b)` becomes `half f_a + half f_b`). For callers
+/// that evaluate the same integral many times with a changing integrand (the dynamic wear
+/// loop's worn stiffness, `wear::dynamic`).
+pub fn rule(a: f64, b: f64, breaks: &[f64], panels: usize) -> Vec<(f64, f64)> {
+    let mut out = Vec::new();
+    let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
+    let mut cuts: Vec<f64> = Vec::with_capacity(breaks.len() + 2);
+    cuts.push(lo);
+    for &c in breaks {
+        if c > lo && c < hi {
+            cuts.push(c);
+        }
+    }
+    cuts.push(hi);
+    cuts.sort_by(|x, y| x.total_cmp(y));
+    let total = (hi - lo).max(f64::MIN_POSITIVE);
+    for seg in cuts.windows(2) {
+        let (s0, s1) = (seg[0], seg[1]);
+        if s1 <= s0 {
+            continue;
+        }
+        if (s1 - s0) * (16 * panels.max(1)) as f64 <= total {
+            let half = 0.5 * (s1 - s0);
+            let mid = s0 + half;
+            let g = half / 3f64.sqrt();
+            out.push((mid - g, sign * half));
+            out.push((mid + g, sign * half));
+            continue;
+        }
+        let n = ((panels.max(1) as f64 * (s1 - s0) / total).ceil() as usize).max(1);
+        let w = (s1 - s0) / n as f64;
+        for p in 0..n {
+            let p0 = s0 + w * p as f64;
+            let half = 0.5 * w;
+            let mid = p0 + half;
+            for (x, wt) in GL8_NODES.iter().zip(GL8_WEIGHTS.iter()) {
+                out.push((mid + half * x, sign * (wt * half)));
+            }
+        }
+    }
+    out
+}

@@ -28,6 +28,7 @@ use crate::stiffness::{
 use serde::Serialize;
 
 pub mod depth;
+pub mod dynamic;
 pub mod study;
 
 pub use depth::{calibrate_depth, depth_at_severity, DepthCalibration, DepthMeasure};
@@ -204,32 +205,7 @@ impl WearRun {
     /// The first node (if any) where the wear has consumed the whole half thickness of a
     /// tooth, described for an error message.
     fn find_worn_through(&self) -> Option<String> {
-        let p = &self.pair;
-        for (name, gear, depths, first) in [
-            ("driving", &p.driving, &self.state.driving_depth_m, true),
-            ("driven", &p.driven, &self.state.driven_depth_m, false),
-        ] {
-            let rb = gear.base_radius_m;
-            let a2 = gear.half_tooth_angle_base_rad;
-            for (&s, &d) in self.state.positions_m.iter().zip(depths) {
-                let (r1, r2) = p.rolls_at(s);
-                let rho = if first { r1 } else { r2 };
-                let a = a2 - rho / rb;
-                let h0 = rb * (a.sin() + (a2 - a) * a.cos());
-                if d / a.cos() >= h0 {
-                    return Some(format!(
-                        "the wear ({:.3} mm deep) has worn the {name} tooth through at radius \
-                         {:.3} mm (half thickness {:.3} mm) by severity k_w N = {:.4e} m^2/N; \
-                         reduce the cycles or the wear coefficient",
-                        d * 1e3,
-                        gear.radius_at_roll(rho) * 1e3,
-                        h0 * 1e3,
-                        self.state.severity_m2_per_n
-                    ));
-                }
-            }
-        }
-        None
+        worn_through(&self.pair, &self.state)
     }
 
     /// Advance to severity `target` in steps of at most `max_step` (m^2/N).
@@ -259,6 +235,37 @@ impl WearRun {
     pub fn reduction_percent(&self) -> f64 {
         100.0 * (1.0 - self.curve.mean_n_per_m() / self.reference_mean_n_per_m)
     }
+}
+
+/// The first node (if any) of `state` where the wear has consumed the whole half thickness of
+/// a tooth of `pair`, described for an error message (the wear model no longer applies there).
+pub fn worn_through(pair: &GearPair, state: &WearState) -> Option<String> {
+    let p = pair;
+    for (name, gear, depths, first) in [
+        ("driving", &p.driving, &state.driving_depth_m, true),
+        ("driven", &p.driven, &state.driven_depth_m, false),
+    ] {
+        let rb = gear.base_radius_m;
+        let a2 = gear.half_tooth_angle_base_rad;
+        for (&s, &d) in state.positions_m.iter().zip(depths) {
+            let (r1, r2) = p.rolls_at(s);
+            let rho = if first { r1 } else { r2 };
+            let a = a2 - rho / rb;
+            let h0 = rb * (a.sin() + (a2 - a) * a.cos());
+            if d / a.cos() >= h0 {
+                return Some(format!(
+                    "the wear ({:.3} mm deep) has worn the {name} tooth through at radius \
+                     {:.3} mm (half thickness {:.3} mm) by severity k_w N = {:.4e} m^2/N; \
+                     reduce the cycles or the wear coefficient",
+                    d * 1e3,
+                    gear.radius_at_roll(rho) * 1e3,
+                    h0 * 1e3,
+                    state.severity_m2_per_n
+                ));
+            }
+        }
+    }
+    None
 }
 
 /// Wear depth per unit `k_w` of one pass of each gear's point through line-of-action position
