@@ -70,6 +70,70 @@ pub struct Args {
     /// writes, leave every other file alone.
     #[arg(long)]
     pub force: bool,
+    /// Wear and dynamics as one loop: in --blocks blocks of cycles, the pair-wise dynamic
+    /// model's mesh force of each pair (averaged over the recorded periods) drives Archard's
+    /// law, and the worn profiles drive the dynamics (docs/dynamic_wear.md).
+    #[arg(long, conflicts_with_all = ["steps", "report_at"])]
+    pub dynamic: bool,
+    #[command(flatten)]
+    pub dyn_args: DynamicArgs,
+}
+
+/// The flags of `gearwear wear --dynamic` (each model flag defaults to `[dynamics]`).
+#[derive(Debug, clap::Args)]
+pub struct DynamicArgs {
+    /// Blocks K of the dynamic loop (default 50).
+    #[arg(long, value_name = "K", requires = "dynamic", allow_hyphen_values = true, value_parser = super::whole_usize)]
+    pub blocks: Option<usize>,
+    /// Cycles per block dN instead of --blocks (must divide --cycles).
+    #[arg(
+        long,
+        value_name = "DN",
+        requires = "dynamic",
+        conflicts_with = "blocks",
+        allow_hyphen_values = true
+    )]
+    pub block_cycles: Option<f64>,
+    /// Mean load F_m of the dynamics (it stands for the configured torque's normal force).
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true)]
+    pub load: Option<f64>,
+    /// Mesh frequency ratio w_h.
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true)]
+    pub omega: Option<f64>,
+    /// Damping ratio xi.
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true)]
+    pub damping: Option<f64>,
+    /// Excitation amplitude factor f_h.
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true)]
+    pub fh: Option<f64>,
+    /// Half backlash b.
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true)]
+    pub backlash: Option<f64>,
+    /// Initial displacement x(0) of the first block.
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true)]
+    pub x0: Option<f64>,
+    /// Initial velocity x'(0) of the first block.
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true)]
+    pub v0: Option<f64>,
+    /// Mesh periods per block, transient included (default `[dynamics] periods`).
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true, value_parser = super::whole_u64)]
+    pub periods: Option<u64>,
+    /// Transient periods per block (default `[dynamics] transient`).
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true, value_parser = super::whole_u64)]
+    pub transient: Option<u64>,
+    /// RK4 steps per mesh period S (default `[dynamics] steps_per_period`).
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true, value_parser = super::whole_u64)]
+    pub steps_per_period: Option<u64>,
+    /// Recorded periods the pair forces are averaged over (default 240, at most the recorded
+    /// periods).
+    #[arg(long, requires = "dynamic", allow_hyphen_values = true, value_parser = super::whole_u64)]
+    pub series_periods: Option<u64>,
+    /// Compare the fast worn stiffness with the exact one every R blocks (0: never).
+    #[arg(long, value_name = "R", default_value_t = 10, requires = "dynamic", value_parser = super::whole_usize)]
+    pub exact_every: usize,
+    /// Also run 2K blocks and report the final figures at K and 2K (convergence in dN).
+    #[arg(long, requires = "dynamic")]
+    pub check_convergence: bool,
 }
 
 #[derive(Debug, Serialize)]
@@ -140,6 +204,9 @@ pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
     };
     let mut config = Config::load(g.config.as_deref())?;
     let cycles = check_cycles("--cycles", args.cycles.unwrap_or(config.wear.cycles))?;
+    if args.dynamic {
+        return run_dynamic(&args, config, cycles);
+    }
     let steps = args.steps.unwrap_or(config.wear.steps);
     if !(1..=100_000).contains(&steps) {
         return Err(Error::invalid("--steps", steps, "integer in [1, 100000]").into());
@@ -546,5 +613,332 @@ fn write_outputs(
     );
     plot.save_svg(&dir.join("stiffness_reduction.svg"))?;
     gearwear::report::write_json_atomic(&dir.join("wear.json"), out)?;
+    Ok(())
+}
+
+fn u32_flag(flag: &str, v: Option<u64>, default: u32) -> anyhow::Result<u32> {
+    match v {
+        None => Ok(default),
+        Some(n) => u32::try_from(n)
+            .map_err(|_| Error::invalid(flag, n, format!("integer in [0, {}]", u32::MAX)).into()),
+    }
+}
+
+/// The wear coefficient after an optional calibration (the flags of the quasi-static run).
+fn calibrated(args: &Args, config: &mut Config) -> anyhow::Result<Option<String>> {
+    if args.at.is_some() && args.calibrate_reduction.is_none() && args.calibrate_depth.is_none() {
+        return Err(Error::invalid(
+            "--at",
+            args.at.unwrap_or(0.0),
+            "only with --calibrate-reduction or --calibrate-depth",
+        )
+        .into());
+    }
+    Ok(
+        match (args.calibrate_reduction, args.calibrate_depth, args.at) {
+            (Some(pct), _, Some(at)) => {
+                let c = calibrate(config, pct, at)?;
+                config.wear.wear_coefficient_m2_per_n = c.wear_coefficient_m2_per_n;
+                Some(format!("reduction {pct} % at {at:e} cycles (quasi-static)"))
+            }
+            (_, Some(um), Some(at)) => {
+                let c = calibrate_depth(config, um, at, args.depth_measure)?;
+                config.wear.wear_coefficient_m2_per_n = c.wear_coefficient_m2_per_n;
+                Some(format!(
+                    "{} depth {um} um at {at:e} cycles (quasi-static)",
+                    args.depth_measure
+                ))
+            }
+            _ => None,
+        },
+    )
+}
+
+/// `gearwear wear --dynamic`.
+fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<()> {
+    use gearwear::dynamics::TrajectoryParams;
+    use gearwear::ensemble::param::Param;
+    use gearwear::wear::dynamic;
+    let a = &args.dyn_args;
+    let blocks = dynamic::check_blocks(cycles, a.blocks, a.block_cycles)?;
+    let calibration = calibrated(args, &mut config)?;
+    let d = &config.dynamics;
+    for (p, flag, v) in [
+        (Param::Load, "--load", a.load),
+        (Param::Damping, "--damping", a.damping),
+        (Param::Fh, "--fh", a.fh),
+        (Param::Omega, "--omega", a.omega),
+        (Param::Backlash, "--backlash", a.backlash),
+        (Param::X0, "--x0", a.x0),
+        (Param::V0, "--v0", a.v0),
+    ] {
+        if let Some(v) = v {
+            p.check(flag, v)?;
+        }
+    }
+    let params = TrajectoryParams {
+        load: a.load.unwrap_or(d.load),
+        damping: a.damping.unwrap_or(d.damping),
+        fh: a.fh.unwrap_or(d.fh),
+        omega: a.omega.unwrap_or(d.omega),
+        backlash: a.backlash.unwrap_or(d.backlash),
+        x0: a.x0.unwrap_or(d.x0),
+        v0: a.v0.unwrap_or(d.v0),
+        ..d.params()
+    };
+    params.validate(1)?;
+    let steps = u32_flag("--steps-per-period", a.steps_per_period, d.steps_per_period)?;
+    let (lo, hi) = gearwear::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
+    if !(lo..=hi).contains(&steps) {
+        return Err(Error::invalid(
+            "--steps-per-period",
+            steps,
+            format!("integer in [{lo}, {hi}]"),
+        )
+        .into());
+    }
+    let periods = u32_flag("--periods", a.periods, d.periods)?;
+    let transient = u32_flag("--transient", a.transient, d.transient)?;
+    if periods == 0 {
+        return Err(Error::invalid("--periods", periods, ">= 1").into());
+    }
+    if transient >= periods {
+        return Err(
+            Error::invalid("--transient", transient, format!("< --periods ({periods})")).into(),
+        );
+    }
+    let series_periods = u32_flag("--series-periods", a.series_periods, 240)?;
+    if series_periods == 0 {
+        return Err(Error::invalid("--series-periods", series_periods, ">= 1").into());
+    }
+    let spec = dynamic::DynamicWearSpec {
+        cycles,
+        blocks,
+        exact_every: a.exact_every,
+        params,
+        psi_rad: d.psi_rad,
+        settings: gearwear::dynamics::IntegrationSettings {
+            steps_per_period: steps,
+            periods,
+            transient,
+            ..gearwear::dynamics::IntegrationSettings::default()
+        },
+        series_periods,
+        check_convergence: a.check_convergence,
+    };
+    let result = dynamic::run(&config, &spec, &gearwear::backend::CpuBackend::new())?;
+    if let Some(dir) = &args.out {
+        write_dynamic(dir, &result)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&result)?);
+        return Ok(());
+    }
+    let p = &result.parameters;
+    println!(
+        "Dynamic wear loop: k_w = {:.6e} m^2/N{}, {:e} cycles in {} blocks of {:e}",
+        result.wear_coefficient_m2_per_n,
+        calibration.map_or(String::new(), |c| format!(" (calibrated: {c})")),
+        p.cycles,
+        p.blocks,
+        p.block_cycles
+    );
+    println!(
+        "  pair-wise model: F_m = {} (stands for F_n = {:.2} N), w_h = {}, xi = {}, f_h = {}, b = {}; \
+         S = {}, {} periods per block ({} transient), forces averaged over {} periods",
+        p.load, p.normal_force_n, p.omega, p.damping, p.fh, p.backlash, p.steps_per_period,
+        p.periods, p.transient, p.series_periods
+    );
+    println!(
+        "  {:>11}  {:>10}  {:>9}  {:>14}  {:>9}  {:>7}  {:>7}  {:>7}  {:>10}",
+        "cycles", "STE p-p um", "k loss %", "class", "lyap/T", "DF", "loss", "back", "max wear um"
+    );
+    for ((b, q), c) in result
+        .blocks
+        .iter()
+        .zip(&result.quasi_static_blocks)
+        .zip(&result.static_contact_blocks)
+    {
+        println!(
+            "  {:>11.4e}  {:>10.3}  {:>9.4}  {:>14}  {:>9}  {:>7.3}  {:>7.3}  {:>7.3}  {:>10.3}  (quasi-static {:.3}, static contact {:.3})",
+            b.cycles,
+            b.ste_peak_to_peak_um,
+            b.stiffness_reduction_percent,
+            dynamic::class_label(b.class, b.period),
+            b.lyapunov_per_period.map_or("-".into(), |l| format!("{l:.4}")),
+            b.dynamic_factor,
+            b.contact_loss_fraction,
+            b.back_contact_fraction,
+            b.max_wear_depth_um,
+            q.max_wear_depth_um,
+            c.max_wear_depth_um
+        );
+    }
+    if let Some(c) = &result.convergence {
+        println!(
+            "  convergence in dN: K = {}: max wear {:.3} um, {}; 2K = {}: {:.3} um, {}; \
+             profiles differ by up to {:.3} um ({:.2} % of the largest depth){}",
+            c.at_k.blocks,
+            c.at_k.max_wear_depth_um,
+            c.at_k.class,
+            c.at_2k.blocks,
+            c.at_2k.max_wear_depth_um,
+            c.at_2k.class,
+            c.profile_max_difference_um,
+            100.0 * c.profile_relative_difference,
+            if c.profile_relative_difference > 0.05 || !c.class_unchanged {
+                ": NOT converged, use more blocks"
+            } else {
+                ""
+            }
+        );
+    }
+    println!(
+        "  fast worn stiffness: largest measured relative error {:.2e} (bound {:.0e})",
+        p.fast_stiffness_max_relative_error, p.fast_stiffness_bound
+    );
+    if let Some(dir) = &args.out {
+        println!(
+            "  wrote CSV, SVG and dynamic_wear.json to {}",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+fn write_dynamic(dir: &Path, r: &gearwear::wear::dynamic::DynamicWearResult) -> anyhow::Result<()> {
+    use gearwear::wear::dynamic::{class_label, PairProfiles};
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let mut t = CsvTable::new(&[
+        "source",
+        "cycles",
+        "ste_peak_to_peak_um",
+        "stiffness_reduction_percent",
+        "class",
+        "lyapunov_per_period",
+        "dynamic_factor",
+        "contact_loss_fraction",
+        "back_contact_fraction",
+        "max_wear_depth_um",
+    ]);
+    for (src, blocks) in [
+        ("dynamic", &r.blocks),
+        ("quasi-static", &r.quasi_static_blocks),
+    ] {
+        for b in blocks {
+            t.push(vec![
+                Cell::from(src),
+                Cell::Num(b.cycles),
+                Cell::Num(b.ste_peak_to_peak_um),
+                Cell::Num(b.stiffness_reduction_percent),
+                Cell::from(class_label(b.class, b.period).as_str()),
+                b.lyapunov_per_period.map_or(Cell::from(""), Cell::Num),
+                Cell::Num(b.dynamic_factor),
+                Cell::Num(b.contact_loss_fraction),
+                Cell::Num(b.back_contact_fraction),
+                Cell::Num(b.max_wear_depth_um),
+            ]);
+        }
+    }
+    t.write(&dir.join("blocks.csv"))?;
+    let mut t = CsvTable::new(&["source", "gear", "roll_angle_rad", "depth_um"]);
+    let rows = |t: &mut CsvTable, src: &str, p: &PairProfiles| {
+        for (gear, g) in [("driving", &p.driving), ("driven", &p.driven)] {
+            for (a, d) in g.roll_angle_rad.iter().zip(&g.depth_um) {
+                t.push(vec![
+                    Cell::from(src),
+                    Cell::from(gear),
+                    Cell::Num(*a),
+                    Cell::Num(*d),
+                ]);
+            }
+        }
+    };
+    rows(&mut t, "quasi-static", &r.profiles.quasi_static);
+    rows(&mut t, "dynamic", &r.profiles.dynamic);
+    rows(&mut t, "static-contact", &r.profiles.static_contact);
+    t.write(&dir.join("profiles.csv"))?;
+    let mut plot = Plot::new(
+        "Wear depth after the run: dynamic and quasi-static load",
+        "roll angle of the involute (rad)",
+        "wear depth (um)",
+    );
+    for (src, p) in [
+        ("dynamic", &r.profiles.dynamic),
+        ("quasi-static", &r.profiles.quasi_static),
+    ] {
+        for (gear, g) in [("driving", &p.driving), ("driven", &p.driven)] {
+            plot = plot.line(
+                &format!("{gear}, {src}"),
+                g.roll_angle_rad
+                    .iter()
+                    .copied()
+                    .zip(g.depth_um.iter().copied())
+                    .collect(),
+            );
+        }
+    }
+    plot.save_svg(&dir.join("profiles.svg"))?;
+    type Fig = fn(&gearwear::wear::dynamic::BlockReport) -> f64;
+    let figs: [(&str, &str, Fig); 5] = [
+        ("ste", "STE peak-to-peak (um)", |b| b.ste_peak_to_peak_um),
+        ("stiffness_loss", "mean-stiffness loss (%)", |b| {
+            b.stiffness_reduction_percent
+        }),
+        ("dynamic_factor", "dynamic factor (-)", |b| b.dynamic_factor),
+        (
+            "contact_loss",
+            "fraction of the period without contact (-)",
+            |b| b.contact_loss_fraction,
+        ),
+        ("max_wear", "largest wear depth (um)", |b| {
+            b.max_wear_depth_um
+        }),
+    ];
+    for (name, label, f) in figs {
+        let mut plot = Plot::new(
+            &format!("Dynamic wear loop: {label} against cycles"),
+            "cycles (driven-gear load cycles)",
+            label,
+        )
+        .line(
+            "dynamic",
+            r.blocks.iter().map(|b| (b.cycles, f(b))).collect(),
+        );
+        if name == "ste" || name == "stiffness_loss" || name == "max_wear" {
+            plot = plot.line(
+                "quasi-static",
+                r.quasi_static_blocks
+                    .iter()
+                    .map(|b| (b.cycles, f(b)))
+                    .collect(),
+            );
+        }
+        if name == "contact_loss" {
+            plot = plot.line(
+                "back-side contact",
+                r.blocks
+                    .iter()
+                    .map(|b| (b.cycles, b.back_contact_fraction))
+                    .collect(),
+            );
+        }
+        plot.save_svg(&dir.join(format!("{name}.svg")))?;
+    }
+    let mut plot = Plot::new(
+        "Dynamic wear loop: largest Lyapunov exponent per mesh period against cycles",
+        "cycles (driven-gear load cycles)",
+        "Lyapunov exponent per period (-)",
+    );
+    plot = plot.points(
+        "",
+        r.blocks
+            .iter()
+            .filter_map(|b| b.lyapunov_per_period.map(|l| (b.cycles, l)))
+            .collect(),
+        3,
+    );
+    plot.save_svg(&dir.join("lyapunov.svg"))?;
+    gearwear::report::write_json_atomic(&dir.join("dynamic_wear.json"), r)?;
     Ok(())
 }

@@ -59,8 +59,12 @@ pub const MAX_BLOCKS: usize = 10_000;
 pub enum ForceSource {
     /// The pair-wise dynamic model's mesh force, averaged over the recorded periods.
     Dynamic,
-    /// The quasi-static load sharing of `gearwear wear` (no dynamics).
+    /// The quasi-static load sharing of `gearwear wear` (no dynamics): the pairs in contact
+    /// share the load by their stiffnesses, the wear's separation is not seen.
     QuasiStatic,
+    /// The static loaded tooth contact ([`MeshContact::analyse`]): the pairs share the load by
+    /// stiffness and separation (wear and relief), the `w_h -> 0` limit of the dynamics.
+    Contact,
 }
 
 /// What one loop runs.
@@ -443,6 +447,11 @@ impl WearLoop {
     /// Peak-to-peak loaded STE of `worn` under the normal force `force_n` (N), m (the contact
     /// analysis of [`MeshContact`] on the fast stiffness).
     pub fn ste_peak_to_peak_m(&self, worn: &Worn, force_n: f64) -> Result<f64> {
+        Ok(self.contact(worn, force_n)?.ste_peak_to_peak_m())
+    }
+
+    /// The static loaded contact of `worn` under `force_n` (N) on the fast stiffness.
+    pub fn contact(&self, worn: &Worn, force_n: f64) -> Result<crate::contact::ContactAnalysis> {
         let deviations = crate::profile::flank_deviations(
             &self.config,
             &self.pair,
@@ -461,7 +470,42 @@ impl WearLoop {
             separation_m,
             deviations,
         };
-        Ok(mc.analyse(force_n)?.ste_peak_to_peak_m())
+        mc.analyse(force_n)
+    }
+
+    /// The load share at every wear node from a static contact analysis `a` (pair loads on
+    /// the grid; off it, linear along the path, the last grid value next to the exit).
+    pub fn contact_shares(&self, a: &crate::contact::ContactAnalysis) -> Vec<f64> {
+        let path: Vec<f64> = (0..self.n_grid)
+            .map(|g| a.pair_load_n[g % self.m][g / self.m] / a.force_n)
+            .collect();
+        self.along_path(&path, self.pair.base_pitch_m / self.m as f64)
+    }
+
+    /// Values given along one pair's path at `m h` (`m = 0, 1, ...`), at the wear nodes:
+    /// linear between the given positions, the last value beyond them.
+    fn along_path(&self, path: &[f64], h: f64) -> Vec<f64> {
+        self.positions_m
+            .iter()
+            .map(|&s| {
+                let mut u = s / h;
+                let r = u.round();
+                if (u - r).abs() <= 1e-9 {
+                    u = r;
+                }
+                let m0 = u.floor() as usize;
+                if m0 + 1 < path.len() {
+                    let t = u - m0 as f64;
+                    if t == 0.0 {
+                        path[m0]
+                    } else {
+                        path[m0] + t * (path[m0 + 1] - path[m0])
+                    }
+                } else {
+                    path[path.len() - 1]
+                }
+            })
+            .collect()
     }
 
     /// The quasi-static load share at every wear node (`gearwear wear`'s: stiffness sharing).
@@ -485,30 +529,11 @@ impl WearLoop {
     /// The load share `F / F_n = f / F_m` at every wear node from a block's path force, for
     /// a trajectory with mean load `load` (`F_m`).
     pub fn dynamic_shares(&self, forces: &BlockForces, load: f64) -> Vec<f64> {
-        let p = &forces.path_force;
-        let step = self.pair.base_pitch_m / forces.steps_per_period as f64;
-        self.positions_m
-            .iter()
-            .map(|&s| {
-                let mut u = s / step;
-                let r = u.round();
-                if (u - r).abs() <= 1e-9 {
-                    u = r;
-                }
-                let m0 = u.floor() as usize;
-                let f = if m0 + 1 < p.len() {
-                    let t = u - m0 as f64;
-                    if t == 0.0 {
-                        p[m0]
-                    } else {
-                        p[m0] + t * (p[m0 + 1] - p[m0])
-                    }
-                } else {
-                    p[p.len() - 1]
-                };
-                f / load
-            })
-            .collect()
+        let path: Vec<f64> = forces.path_force.iter().map(|f| f / load).collect();
+        self.along_path(
+            &path,
+            self.pair.base_pitch_m / forces.steps_per_period as f64,
+        )
     }
 
     /// Add the wear of `cycles` cycles at wear coefficient `k_w` (m^2/N) with the load shares
@@ -704,9 +729,10 @@ pub fn run_loop(
                 .chain(&state.driven_depth_m)
                 .copied()
                 .fold(0.0, f64::max);
+        let contact = lp.contact(&worn, force_n)?;
         let mut report = BlockReport {
             cycles: state.cycles,
-            ste_peak_to_peak_um: 1e6 * lp.ste_peak_to_peak_m(&worn, force_n)?,
+            ste_peak_to_peak_um: 1e6 * contact.ste_peak_to_peak_m(),
             stiffness_reduction_percent: lp.reduction_percent(&worn),
             class: None,
             period: None,
@@ -718,6 +744,7 @@ pub fn run_loop(
         };
         let shares = match spec.source {
             ForceSource::QuasiStatic => lp.quasi_static_shares(&worn),
+            ForceSource::Contact => lp.contact_shares(&contact),
             ForceSource::Dynamic => {
                 let table = lp.table(&worn, settings.steps_per_period)?;
                 let p = TrajectoryParams {
@@ -788,6 +815,9 @@ pub struct Profiles {
     pub quasi_static: PairProfiles,
     /// The dynamic loop.
     pub dynamic: PairProfiles,
+    /// The static loaded contact with the wear as separation (the `w_h -> 0` limit of the
+    /// dynamics; it isolates the dynamic effect from the load-sharing model).
+    pub static_contact: PairProfiles,
 }
 
 impl WearLoop {
@@ -909,6 +939,8 @@ pub struct DynamicWearResult {
     pub blocks: Vec<BlockReport>,
     /// The quasi-static blocks (the same `K`; no dynamics).
     pub quasi_static_blocks: Vec<BlockReport>,
+    /// The static-contact blocks (the same `K`; no dynamics).
+    pub static_contact_blocks: Vec<BlockReport>,
     /// Profiles after the run.
     pub profiles: Profiles,
     /// `K` against `2K` blocks, when asked for.
@@ -971,6 +1003,7 @@ pub fn run(
     };
     let dynamic = one(k, ForceSource::Dynamic)?;
     let quasi = one(k, ForceSource::QuasiStatic)?;
+    let stat = one(k, ForceSource::Contact)?;
     let convergence = if spec.check_convergence {
         let k2 = k
             .checked_mul(2)
@@ -1013,6 +1046,7 @@ pub fn run(
         profiles: Profiles {
             quasi_static: lp.profiles(&quasi.state),
             dynamic: lp.profiles(&dynamic.state),
+            static_contact: lp.profiles(&stat.state),
         },
         convergence,
         wear_coefficient_m2_per_n: kw,
@@ -1041,5 +1075,6 @@ pub fn run(
         },
         blocks: dynamic.blocks,
         quasi_static_blocks: quasi.blocks,
+        static_contact_blocks: stat.blocks,
     })
 }
