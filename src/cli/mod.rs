@@ -47,7 +47,7 @@ pub enum Command {
     /// Mesh stiffness over one mesh period (potential-energy method) and its Fourier fit.
     Stiffness(stiffness::Args),
     /// Archard wear of both profiles over cycles and the worn mesh stiffness.
-    Wear(wear::Args),
+    Wear(Box<wear::Args>),
     /// Loaded tooth contact over a mesh period: static transmission error, load sharing,
     /// effective stiffness and Hertz pressure, with profile modifications and wear.
     Contact(contact::Args),
@@ -168,7 +168,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Config(a) => config::run(a, &g),
         Command::Geometry(a) => geometry::run(a, &g),
         Command::Stiffness(a) => stiffness::run(a, &g),
-        Command::Wear(a) => wear::run(a, &g),
+        Command::Wear(a) => wear::run(*a, &g),
         Command::Contact(a) => contact::run(a, &g),
         Command::Simulate(a) => simulate::run(*a, &g),
         Command::Reproduce(a) => reproduce::run(a, &g),
