@@ -764,7 +764,7 @@ fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<(
             b.cycles,
             b.ste_peak_to_peak_um,
             b.stiffness_reduction_percent,
-            dynamic::class_label(b.class, b.period),
+            dynamic::class_label(&b.class, b.period),
             b.lyapunov_per_period.map_or("-".into(), |l| format!("{l:.4}")),
             b.dynamic_factor,
             b.contact_loss_fraction,
@@ -824,6 +824,7 @@ fn write_dynamic(dir: &Path, r: &gearwear::wear::dynamic::DynamicWearResult) -> 
     for (src, blocks) in [
         ("dynamic", &r.blocks),
         ("quasi-static", &r.quasi_static_blocks),
+        ("static-contact", &r.static_contact_blocks),
     ] {
         for b in blocks {
             t.push(vec![
@@ -831,7 +832,7 @@ fn write_dynamic(dir: &Path, r: &gearwear::wear::dynamic::DynamicWearResult) -> 
                 Cell::Num(b.cycles),
                 Cell::Num(b.ste_peak_to_peak_um),
                 Cell::Num(b.stiffness_reduction_percent),
-                Cell::from(class_label(b.class, b.period).as_str()),
+                Cell::from(class_label(&b.class, b.period).as_str()),
                 b.lyapunov_per_period.map_or(Cell::from(""), Cell::Num),
                 Cell::Num(b.dynamic_factor),
                 Cell::Num(b.contact_loss_fraction),
@@ -866,6 +867,7 @@ fn write_dynamic(dir: &Path, r: &gearwear::wear::dynamic::DynamicWearResult) -> 
     for (src, p) in [
         ("dynamic", &r.profiles.dynamic),
         ("quasi-static", &r.profiles.quasi_static),
+        ("static contact", &r.profiles.static_contact),
     ] {
         for (gear, g) in [("driving", &p.driving), ("driven", &p.driven)] {
             plot = plot.line(
@@ -906,13 +908,21 @@ fn write_dynamic(dir: &Path, r: &gearwear::wear::dynamic::DynamicWearResult) -> 
             r.blocks.iter().map(|b| (b.cycles, f(b))).collect(),
         );
         if name == "ste" || name == "stiffness_loss" || name == "max_wear" {
-            plot = plot.line(
-                "quasi-static",
-                r.quasi_static_blocks
-                    .iter()
-                    .map(|b| (b.cycles, f(b)))
-                    .collect(),
-            );
+            plot = plot
+                .line(
+                    "quasi-static",
+                    r.quasi_static_blocks
+                        .iter()
+                        .map(|b| (b.cycles, f(b)))
+                        .collect(),
+                )
+                .line(
+                    "static contact",
+                    r.static_contact_blocks
+                        .iter()
+                        .map(|b| (b.cycles, f(b)))
+                        .collect(),
+                );
         }
         if name == "contact_loss" {
             plot = plot.line(

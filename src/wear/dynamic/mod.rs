@@ -203,11 +203,14 @@ pub struct BlockReport {
     pub ste_peak_to_peak_um: f64,
     /// Reduction of the mean mesh stiffness from the unworn one, %.
     pub stiffness_reduction_percent: f64,
-    /// Class (`periodic`, `chaotic`, ...; `null` without dynamics).
-    pub class: Option<Regime>,
-    /// Period in mesh periods when periodic.
+    /// Class: `periodic`, `quasi-periodic`, `chaotic`, `unresolved` (the classifier's
+    /// regimes), or `quasi-static` where the block has no dynamics.
+    pub class: String,
+    /// Period in mesh periods when periodic (absent otherwise).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub period: Option<u32>,
-    /// Largest Lyapunov exponent per mesh period.
+    /// Largest Lyapunov exponent per mesh period (absent without dynamics).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub lyapunov_per_period: Option<f64>,
     /// Largest drive-side mesh force over `F_m` (1 quasi-static).
     pub dynamic_factor: f64,
@@ -734,7 +737,7 @@ pub fn run_loop(
             cycles: state.cycles,
             ste_peak_to_peak_um: 1e6 * contact.ste_peak_to_peak_m(),
             stiffness_reduction_percent: lp.reduction_percent(&worn),
-            class: None,
+            class: QUASI_STATIC.into(),
             period: None,
             lyapunov_per_period: None,
             dynamic_factor: 1.0,
@@ -762,7 +765,7 @@ pub fn run_loop(
                 problem.validate()?;
                 let sol = backend.solve(&problem, &|_| {})?;
                 let f = lp.forces(&problem, &sol, 0)?;
-                report.class = f.class;
+                report.class = f.class.map_or(QUASI_STATIC.into(), |c| c.to_string());
                 report.period = f.period;
                 report.lyapunov_per_period = f.lyapunov_per_period;
                 report.dynamic_factor = f.dynamic_factor;
@@ -859,18 +862,20 @@ impl FinalFigures {
             max_wear_depth_um: r.max_wear_depth_um,
             ste_peak_to_peak_um: r.ste_peak_to_peak_um,
             stiffness_reduction_percent: r.stiffness_reduction_percent,
-            class: class_label(r.class, r.period),
+            class: class_label(&r.class, r.period),
             dynamic_factor: r.dynamic_factor,
         }
     }
 }
 
+/// The class of a block without dynamics.
+pub const QUASI_STATIC: &str = "quasi-static";
+
 /// `periodic-n`, `chaotic`, ... or `quasi-static` (no dynamics).
-pub fn class_label(class: Option<Regime>, period: Option<u32>) -> String {
-    match (class, period) {
-        (Some(Regime::Periodic), Some(n)) => format!("periodic-{n}"),
-        (Some(r), _) => r.to_string(),
-        (None, _) => "quasi-static".into(),
+pub fn class_label(class: &str, period: Option<u32>) -> String {
+    match period {
+        Some(n) if class == "periodic" => format!("periodic-{n}"),
+        _ => class.to_string(),
     }
 }
 
