@@ -29,6 +29,7 @@ use serde::Serialize;
 
 pub mod depth;
 pub mod dynamic;
+pub mod scenarios;
 pub mod study;
 
 pub use depth::{calibrate_depth, depth_at_severity, DepthCalibration, DepthMeasure};

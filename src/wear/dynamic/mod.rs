@@ -332,6 +332,11 @@ impl WearLoop {
         &self.config
     }
 
+    /// The separation per um of tip relief (`None` without tip relief start diameters).
+    pub fn relief_channels(&self) -> Option<&UnitTipRelief> {
+        self.relief.as_ref()
+    }
+
     /// The fast stiffness.
     pub fn fast(&self) -> &WornStiffness {
         &self.fast

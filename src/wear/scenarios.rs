@@ -1,0 +1,490 @@
+//! Ensembles of dynamic wear scenarios: the dynamic wear loop ([`super::dynamic`]) for many
+//! trajectories in lockstep, one ensemble solve per block on the chosen backend with one phase
+//! table per trajectory (each trajectory's own worn profiles).
+//!
+//! Sampled inputs (`--sample NAME=DIST`, [`crate::ensemble::sample`], drawn with the
+//! counter-based Philox streams of [`crate::ensemble::rng`], so scenario `i` is the same
+//! whatever the run's size): `wear_coefficient` (m^2/N; a lognormal, since wear coefficients
+//! scatter over an order of magnitude), `torque_nm` (the pair load scales as the torque: `F_m`
+//! and the wear's normal force both), `omega` (`w_h`), `tip_relief_um` (added to each pair's
+//! separation through the relief channels; needs the tip relief start diameters), `x0`, `v0`
+//! (the first block's initial state), `damping`, `fh`, `backlash`, `load`.
+//!
+//! **Checkpoints.** After every block the whole ensemble state (depths, dynamic start states,
+//! the records so far) is written atomically to `checkpoint.json` in the output directory; a
+//! run that finds a checkpoint of the same specification resumes after its last finished
+//! block. Every block is a deterministic function of the states it starts from (the CPU
+//! backend's bits do not depend on threads or batch sizes; JSON keeps f64 exactly), so a
+//! resumed run equals the uninterrupted one bit for bit.
+
+use super::dynamic::{
+    block_settings, check_blocks, check_params, class_label, BlockReport, LoopState, WearLoop,
+};
+use crate::backend::Backend;
+use crate::config::Config;
+use crate::dynamics::model::pairwise::TIP_RELIEF_UM;
+use crate::dynamics::{EnsembleProblem, IntegrationSettings, ModelKind, TrajectoryParams};
+use crate::ensemble::output::wilson_95;
+use crate::ensemble::param::Param;
+use crate::ensemble::sample::Sample;
+use crate::error::{Error, Result};
+use crate::report::csv::{Cell, CsvTable};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// Format tag of the checkpoint file.
+pub const CHECKPOINT_FORMAT: &str = "gearwear-dynamic-wear-checkpoint-1";
+
+/// Most scenarios of one run.
+pub const MAX_SCENARIOS: usize = 1 << 20;
+
+/// What a scenario ensemble runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ScenarioSpec {
+    /// Scenarios.
+    pub scenarios: usize,
+    /// Seed of the random streams.
+    pub seed: u64,
+    /// Sampled inputs.
+    pub samples: Vec<Sample>,
+    /// Cycles of the run.
+    pub cycles: f64,
+    /// Blocks `K`.
+    pub blocks: usize,
+    /// The base trajectory parameters (those not sampled).
+    pub params: TrajectoryParams,
+    /// Excitation phase, rad.
+    pub psi_rad: f64,
+    /// Integration settings of each block (the recording is set by [`block_settings`]).
+    pub settings: IntegrationSettings,
+    /// Recorded periods the forces are averaged over.
+    pub series_periods: u32,
+    /// The dynamic-factor threshold of the exceedance probability.
+    pub dynamic_factor_threshold: f64,
+}
+
+/// One scenario's sampled inputs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Scenario {
+    /// Its trajectory parameters (the first block's initial state in `x0`, `v0`; the tip
+    /// relief in `model_params`).
+    pub params: TrajectoryParams,
+    /// Its wear coefficient, m^2/N.
+    pub wear_coefficient_m2_per_n: f64,
+    /// Its torque over the configured one (scales the wear's normal force).
+    pub force_scale: f64,
+}
+
+/// The ensemble's state after a number of finished blocks (what a checkpoint holds).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnsembleState {
+    /// Format tag.
+    pub format: String,
+    /// The specification it belongs to.
+    pub spec: ScenarioSpec,
+    /// Blocks finished (their records are in `records`).
+    pub blocks_done: usize,
+    /// Each scenario's wear and dynamic state.
+    pub states: Vec<LoopState>,
+    /// `records[b][i]`: scenario `i` at block `b` (the profile at its start).
+    pub records: Vec<Vec<BlockReport>>,
+}
+
+/// Probabilities and percentiles of one block over the scenarios.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BlockStatistics {
+    /// Cycles.
+    pub cycles: f64,
+    /// Fraction of non-periodic scenarios (quasi-periodic, chaotic or unresolved).
+    pub non_periodic: f64,
+    /// Its 95 % Wilson interval.
+    pub non_periodic_ci: [f64; 2],
+    /// Fraction with contact loss (some recorded sample without a loaded pair).
+    pub contact_loss: f64,
+    /// Its 95 % Wilson interval.
+    pub contact_loss_ci: [f64; 2],
+    /// Fraction with a dynamic factor above the threshold.
+    pub dynamic_factor_exceeded: f64,
+    /// Its 95 % Wilson interval.
+    pub dynamic_factor_exceeded_ci: [f64; 2],
+    /// 5th, 50th and 95th percentiles of the STE peak-to-peak, um.
+    pub ste_peak_to_peak_um_percentiles: [f64; 3],
+    /// 5th, 50th and 95th percentiles of the largest wear depth, um.
+    pub max_wear_depth_um_percentiles: [f64; 3],
+}
+
+/// The result of a scenario ensemble.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioResult {
+    /// Per block (the `K + 1` profile states), over the scenarios.
+    pub blocks: Vec<BlockStatistics>,
+    /// The specification.
+    pub spec: ScenarioSpec,
+    /// Blocks taken from a checkpoint (0: a fresh run).
+    pub resumed_blocks: usize,
+}
+
+/// Parameters a scenario may sample.
+const SAMPLED: [Param; 10] = [
+    Param::WearCoefficient,
+    Param::TorqueNm,
+    Param::Omega,
+    Param::TipReliefUm,
+    Param::X0,
+    Param::V0,
+    Param::Damping,
+    Param::Fh,
+    Param::Backlash,
+    Param::Load,
+];
+
+impl ScenarioSpec {
+    /// Check the specification (names the flags).
+    pub fn validate(&self, lp: &WearLoop) -> Result<()> {
+        if !(1..=MAX_SCENARIOS).contains(&self.scenarios) {
+            return Err(Error::invalid(
+                "--scenarios",
+                self.scenarios,
+                format!("integer in [1, {MAX_SCENARIOS}]"),
+            ));
+        }
+        check_blocks(self.cycles, Some(self.blocks), None)?;
+        check_params(
+            &self.params,
+            &block_settings(&self.settings, self.series_periods),
+        )?;
+        if !(self.dynamic_factor_threshold.is_finite() && self.dynamic_factor_threshold > 0.0) {
+            return Err(Error::invalid(
+                "--dynamic-factor-threshold",
+                self.dynamic_factor_threshold,
+                "> 0",
+            ));
+        }
+        for (k, s) in self.samples.iter().enumerate() {
+            if !SAMPLED.contains(&s.param) {
+                return Err(Error::invalid(
+                    "--sample",
+                    s.param.name(),
+                    "one of wear_coefficient, torque_nm, omega, tip_relief_um, x0, v0, damping, \
+                     fh, backlash, load",
+                ));
+            }
+            if self.samples[..k].iter().any(|o| o.param == s.param) {
+                return Err(Error::invalid(
+                    "--sample",
+                    s.param.name(),
+                    "each parameter once",
+                ));
+            }
+            if s.param == Param::TipReliefUm && lp.relief_channels().is_none() {
+                return Err(Error::invalid(
+                    "--sample",
+                    "tip_relief_um",
+                    "only with gear.driving/driven.modification.tip_relief_start_diameter_mm set",
+                ));
+            }
+            if s.param == Param::TorqueNm && self.samples.iter().any(|o| o.param == Param::Load) {
+                return Err(Error::invalid(
+                    "--sample",
+                    "torque_nm",
+                    "not together with load",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Scenario `i`'s inputs.
+    pub fn scenario(&self, config: &Config, i: usize) -> Result<Scenario> {
+        let mut p = self.params;
+        let mut kw = config.wear.wear_coefficient_m2_per_n;
+        let mut scale = 1.0;
+        for s in &self.samples {
+            let v = s.draw(self.seed, i as u64)?;
+            match s.param {
+                Param::WearCoefficient => kw = v,
+                Param::TorqueNm => {
+                    scale = v / config.operating.torque_nm;
+                    p.load = self.params.load * scale;
+                }
+                Param::Omega => p.omega = v,
+                Param::TipReliefUm => p.model_params[TIP_RELIEF_UM] = v,
+                Param::X0 => p.x0 = v,
+                Param::V0 => p.v0 = v,
+                Param::Damping => p.damping = v,
+                Param::Fh => p.fh = v,
+                Param::Backlash => p.backlash = v,
+                Param::Load => p.load = v,
+                Param::WearCycles => unreachable!("refused by validate"),
+            }
+        }
+        Ok(Scenario {
+            params: p,
+            wear_coefficient_m2_per_n: kw,
+            force_scale: scale,
+        })
+    }
+}
+
+/// Run (or resume, from `dir/checkpoint.json`) a scenario ensemble, writing a checkpoint per
+/// block and, at the end, `trajectories.csv` (one row per scenario and block) and
+/// `summary.json` into `dir`. `stop_after` ends the run after that many blocks of this call
+/// (a test's stand-in for an interruption; `None`: run to the end), returning `None`.
+pub fn run(
+    config: &Config,
+    spec: &ScenarioSpec,
+    backend: &dyn Backend,
+    dir: &Path,
+    stop_after: Option<usize>,
+) -> Result<Option<ScenarioResult>> {
+    let lp = WearLoop::new(config)?;
+    spec.validate(&lp)?;
+    let settings = block_settings(&spec.settings, spec.series_periods);
+    let scen: Vec<Scenario> = (0..spec.scenarios)
+        .map(|i| spec.scenario(config, i))
+        .collect::<Result<_>>()?;
+    for s in &scen {
+        s.params.validate(1)?;
+    }
+    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+    let ck = dir.join("checkpoint.json");
+    let mut st = match std::fs::read(&ck) {
+        Ok(bytes) => {
+            let s: EnsembleState = serde_json::from_slice(&bytes).map_err(|e| {
+                Error::Inconsistent(format!(
+                    "{}: not a dynamic wear checkpoint ({e})",
+                    ck.display()
+                ))
+            })?;
+            if s.format != CHECKPOINT_FORMAT || s.spec != *spec {
+                return Err(Error::Inconsistent(format!(
+                    "{} belongs to another run (a different specification); use another --out",
+                    ck.display()
+                )));
+            }
+            s
+        }
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => EnsembleState {
+            format: CHECKPOINT_FORMAT.into(),
+            spec: spec.clone(),
+            blocks_done: 0,
+            states: scen
+                .iter()
+                .map(|s| lp.start([s.params.x0, s.params.v0]))
+                .collect(),
+            records: Vec::new(),
+        },
+        Err(e) => return Err(Error::io(&ck, e)),
+    };
+    let resumed = st.blocks_done;
+    let k = spec.blocks;
+    let dn = spec.cycles / k as f64;
+    let mut done_here = 0;
+    while st.blocks_done <= k {
+        if stop_after.is_some_and(|n| done_here >= n) {
+            return Ok(None);
+        }
+        let b = st.blocks_done;
+        let records = block(&lp, spec, &settings, &scen, &mut st.states, backend, b, dn)?;
+        st.records.push(records);
+        st.blocks_done += 1;
+        done_here += 1;
+        crate::report::write_json_atomic(&ck, &st)?;
+    }
+    let result = ScenarioResult {
+        blocks: st
+            .records
+            .iter()
+            .map(|r| statistics(r, spec.dynamic_factor_threshold))
+            .collect(),
+        spec: spec.clone(),
+        resumed_blocks: resumed,
+    };
+    write_trajectories(&dir.join("trajectories.csv"), &scen, &st.records)?;
+    crate::report::write_json_atomic(&dir.join("summary.json"), &result)?;
+    Ok(Some(result))
+}
+
+/// One block for every scenario: the worn pairs and their tables, one ensemble solve, the
+/// forces and the wear update (not after the last, `b == K`).
+#[allow(clippy::too_many_arguments)]
+fn block(
+    lp: &WearLoop,
+    spec: &ScenarioSpec,
+    settings: &IntegrationSettings,
+    scen: &[Scenario],
+    states: &mut [LoopState],
+    backend: &dyn Backend,
+    b: usize,
+    dn: f64,
+) -> Result<Vec<BlockReport>> {
+    let force_n = lp.pair().normal_force_n;
+    let prepared: Vec<_> = states
+        .par_iter()
+        .map(|s| {
+            let worn = lp.worn(s)?;
+            let table = lp.table(&worn, settings.steps_per_period)?;
+            let ste = lp.ste_peak_to_peak_m(&worn, force_n)?;
+            Ok((worn, table, ste))
+        })
+        .collect::<Result<_>>()?;
+    let reductions: Vec<f64> = prepared
+        .iter()
+        .map(|p| lp.reduction_percent(&p.0))
+        .collect();
+    let stes: Vec<f64> = prepared.iter().map(|p| p.2).collect();
+    let tables = prepared.into_iter().map(|p| p.1).collect();
+    let trajectories = scen
+        .iter()
+        .zip(states.iter())
+        .enumerate()
+        .map(|(i, (sc, s))| TrajectoryParams {
+            x0: s.start[0],
+            v0: s.start[1],
+            stiffness_index: i as u32,
+            ..sc.params
+        })
+        .collect();
+    let problem = EnsembleProblem {
+        model: ModelKind::Pairwise,
+        settings: settings.clone(),
+        psi_rad: spec.psi_rad,
+        tables,
+        trajectories,
+    };
+    problem.validate()?;
+    let sol = backend.solve(&problem, &|_| {})?;
+    let k = spec.blocks;
+    states
+        .par_iter_mut()
+        .enumerate()
+        .map(|(i, s)| {
+            let f = lp.forces(&problem, &sol, i)?;
+            let max_um = 1e6
+                * s.driving_depth_m
+                    .iter()
+                    .chain(&s.driven_depth_m)
+                    .copied()
+                    .fold(0.0, f64::max);
+            let report = BlockReport {
+                cycles: if b == k { spec.cycles } else { b as f64 * dn },
+                ste_peak_to_peak_um: 1e6 * stes[i],
+                stiffness_reduction_percent: reductions[i],
+                class: f.class.map_or("quasi-static".into(), |c| c.to_string()),
+                period: f.period,
+                lyapunov_per_period: f.lyapunov_per_period,
+                dynamic_factor: f.dynamic_factor,
+                contact_loss_fraction: f.contact_loss_fraction,
+                back_contact_fraction: f.back_contact_fraction,
+                max_wear_depth_um: max_um,
+            };
+            s.start = f.final_state;
+            if b < k {
+                let shares = lp.dynamic_shares(&f, scen[i].params.load);
+                lp.apply(
+                    s,
+                    &shares,
+                    scen[i].wear_coefficient_m2_per_n,
+                    dn,
+                    scen[i].force_scale,
+                );
+                s.cycles = (b + 1) as f64 * dn;
+            }
+            Ok(report)
+        })
+        .collect()
+}
+
+/// The `q`-quantile (0..1) of `v` (sorted in place), linear between order statistics.
+fn quantile(v: &mut [f64], q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    if v.is_empty() {
+        return 0.0;
+    }
+    let x = q * (v.len() - 1) as f64;
+    let i = x.floor() as usize;
+    let t = x - i as f64;
+    if i + 1 < v.len() {
+        v[i] + t * (v[i + 1] - v[i])
+    } else {
+        v[i]
+    }
+}
+
+/// The statistics of one block over the scenarios.
+pub fn statistics(r: &[BlockReport], threshold: f64) -> BlockStatistics {
+    let n = r.len() as u64;
+    let count = |f: &dyn Fn(&BlockReport) -> bool| r.iter().filter(|b| f(b)).count() as u64;
+    let frac = |k: u64| if n > 0 { k as f64 / n as f64 } else { 0.0 };
+    let ci = |k: u64| {
+        let (a, b) = wilson_95(k, n);
+        [a, b]
+    };
+    let np = count(&|b| b.class != "periodic");
+    let cl = count(&|b| b.contact_loss_fraction > 0.0);
+    let df = count(&|b| b.dynamic_factor > threshold);
+    let pct = |f: &dyn Fn(&BlockReport) -> f64| {
+        let mut v: Vec<f64> = r.iter().map(f).collect();
+        [0.05, 0.5, 0.95].map(|q| quantile(&mut v, q))
+    };
+    BlockStatistics {
+        cycles: r.first().map_or(0.0, |b| b.cycles),
+        non_periodic: frac(np),
+        non_periodic_ci: ci(np),
+        contact_loss: frac(cl),
+        contact_loss_ci: ci(cl),
+        dynamic_factor_exceeded: frac(df),
+        dynamic_factor_exceeded_ci: ci(df),
+        ste_peak_to_peak_um_percentiles: pct(&|b| b.ste_peak_to_peak_um),
+        max_wear_depth_um_percentiles: pct(&|b| b.max_wear_depth_um),
+    }
+}
+
+fn write_trajectories(path: &Path, scen: &[Scenario], records: &[Vec<BlockReport>]) -> Result<()> {
+    let mut t = CsvTable::new(&[
+        "scenario",
+        "block",
+        "cycles",
+        "wear_coefficient_m2_per_n",
+        "load",
+        "omega",
+        "tip_relief_um",
+        "x0",
+        "v0",
+        "class",
+        "lyapunov_per_period",
+        "dynamic_factor",
+        "contact_loss_fraction",
+        "back_contact_fraction",
+        "ste_peak_to_peak_um",
+        "stiffness_reduction_percent",
+        "max_wear_depth_um",
+    ]);
+    for (i, s) in scen.iter().enumerate() {
+        for (b, r) in records.iter().enumerate() {
+            let r = &r[i];
+            let p = &s.params;
+            t.push(vec![
+                Cell::Int(i as i64),
+                Cell::Int(b as i64),
+                Cell::Num(r.cycles),
+                Cell::Num(s.wear_coefficient_m2_per_n),
+                Cell::Num(p.load),
+                Cell::Num(p.omega),
+                Cell::Num(p.model_params[TIP_RELIEF_UM]),
+                Cell::Num(p.x0),
+                Cell::Num(p.v0),
+                Cell::from(class_label(&r.class, r.period).as_str()),
+                r.lyapunov_per_period.map_or(Cell::from(""), Cell::Num),
+                Cell::Num(r.dynamic_factor),
+                Cell::Num(r.contact_loss_fraction),
+                Cell::Num(r.back_contact_fraction),
+                Cell::Num(r.ste_peak_to_peak_um),
+                Cell::Num(r.stiffness_reduction_percent),
+                Cell::Num(r.max_wear_depth_um),
+            ]);
+        }
+    }
+    t.write(path)
+}
