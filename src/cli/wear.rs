@@ -134,6 +134,36 @@ pub struct DynamicArgs {
     /// Also run 2K blocks and report the final figures at K and 2K (convergence in dN).
     #[arg(long, requires = "dynamic")]
     pub check_convergence: bool,
+    /// Run N sampled scenarios in lockstep (one ensemble solve per block) instead of one
+    /// trajectory; needs --out (checkpoint per block, trajectories.csv, summary.json).
+    #[arg(long, value_name = "N", requires_all = ["dynamic", "out"], conflicts_with = "check_convergence", value_parser = super::whole_usize)]
+    pub scenarios: Option<usize>,
+    /// A sampled scenario input NAME=lognormal:MEDIAN:SIGMA | normal:MEAN:SD | uniform:LO:HI
+    /// (wear_coefficient, torque_nm, omega, tip_relief_um, x0, v0, damping, fh, backlash,
+    /// load); repeatable.
+    #[arg(long = "sample", value_name = "NAME=DIST", requires = "scenarios")]
+    pub samples: Vec<String>,
+    /// Seed of the scenarios' random streams.
+    #[arg(long, default_value_t = 1, requires = "scenarios", value_parser = super::whole_u64)]
+    pub seed: u64,
+    /// Backend of the scenario ensemble: cpu, gpu or auto.
+    #[arg(long, default_value = "cpu", requires = "scenarios")]
+    pub backend: String,
+    /// Precision of the scenario ensemble's integration (default f64).
+    #[arg(long, requires = "scenarios")]
+    pub precision: Option<gearwear::dynamics::Precision>,
+    /// Continue a killed scenario run in --out after its last finished block (its
+    /// checkpoint.json; a missing or empty --out starts it).
+    #[arg(long, requires = "scenarios", conflicts_with = "force")]
+    pub resume: bool,
+    /// The dynamic factor whose exceedance probability is reported.
+    #[arg(
+        long,
+        default_value_t = 2.0,
+        requires = "scenarios",
+        allow_hyphen_values = true
+    )]
+    pub dynamic_factor_threshold: f64,
 }
 
 #[derive(Debug, Serialize)]
@@ -194,12 +224,15 @@ struct Output {
 
 /// Run `gearwear wear`.
 pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
+    use gearwear::report::outdir::OutputDir;
     let _out_lock = match &args.out {
-        Some(d) => Some(gearwear::report::outdir::OutputDir::for_files(
+        Some(d) if args.dyn_args.resume => Some(OutputDir::lock(d, "--out")?),
+        Some(d) if args.dyn_args.scenarios.is_some() => Some(OutputDir::for_files(
             d,
             args.force,
-            &[],
+            &["checkpoint.json", "trajectories.csv", "summary.json"],
         )?),
+        Some(d) => Some(OutputDir::for_files(d, args.force, &[])?),
         None => None,
     };
     let mut config = Config::load(g.config.as_deref())?;
@@ -726,6 +759,9 @@ fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<(
         series_periods,
         check_convergence: a.check_convergence,
     };
+    if let Some(n) = a.scenarios {
+        return run_scenarios(args, &config, spec, n);
+    }
     let result = dynamic::run(&config, &spec, &gearwear::backend::CpuBackend::new())?;
     if let Some(dir) = &args.out {
         write_dynamic(dir, &result)?;
@@ -950,5 +986,102 @@ fn write_dynamic(dir: &Path, r: &gearwear::wear::dynamic::DynamicWearResult) -> 
     );
     plot.save_svg(&dir.join("lyapunov.svg"))?;
     gearwear::report::write_json_atomic(&dir.join("dynamic_wear.json"), r)?;
+    Ok(())
+}
+
+/// `gearwear wear --dynamic --scenarios N`.
+fn run_scenarios(
+    args: &Args,
+    config: &Config,
+    spec: gearwear::wear::dynamic::DynamicWearSpec,
+    n: usize,
+) -> anyhow::Result<()> {
+    use gearwear::wear::scenarios::{self, ScenarioSpec};
+    let a = &args.dyn_args;
+    let dir = args.out.as_ref().expect("clap requires --out");
+    let samples = a
+        .samples
+        .iter()
+        .map(|t| gearwear::ensemble::sample::Sample::parse(t))
+        .collect::<Result<Vec<_>, _>>()?;
+    let kind: gearwear::backend::select::BackendKind = a.backend.parse()?;
+    let precision = a.precision.unwrap_or(gearwear::dynamics::Precision::F64);
+    let sspec = ScenarioSpec {
+        scenarios: n,
+        seed: a.seed,
+        samples,
+        cycles: spec.cycles,
+        blocks: spec.blocks,
+        params: spec.params,
+        psi_rad: spec.psi_rad,
+        settings: gearwear::dynamics::IntegrationSettings {
+            precision,
+            ..spec.settings
+        },
+        series_periods: a
+            .series_periods
+            .map_or(32, |v| v.min(u32::MAX as u64) as u32),
+        dynamic_factor_threshold: a.dynamic_factor_threshold,
+    };
+    // Check everything that needs no backend before opening one.
+    let lp = gearwear::wear::dynamic::WearLoop::new(config)?;
+    sspec.validate(&lp)?;
+    let (backend, warning) = gearwear::backend::select::select_backend(kind, None, precision)?;
+    if let Some(w) = warning {
+        eprintln!("warning: {w}");
+    }
+    let t0 = std::time::Instant::now();
+    let r = scenarios::run(config, &sspec, backend.as_ref(), dir, None)?.expect("runs to the end");
+    let secs = t0.elapsed().as_secs_f64();
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    println!(
+        "Dynamic wear scenarios: {n} scenarios x {} blocks of {:e} cycles on {}{}",
+        sspec.blocks,
+        sspec.cycles / sspec.blocks as f64,
+        backend.name(),
+        if r.resumed_blocks > 0 {
+            format!(" (resumed after block {})", r.resumed_blocks)
+        } else {
+            String::new()
+        }
+    );
+    println!(
+        "  {:>11}  {:>22}  {:>22}  {:>22}  {:>24}  {:>24}",
+        "cycles",
+        "P(non-periodic) [CI]",
+        "P(contact loss) [CI]",
+        format!("P(DF > {}) [CI]", sspec.dynamic_factor_threshold),
+        "STE p-p um 5/50/95 %",
+        "max wear um 5/50/95 %"
+    );
+    let worn: Vec<String> = r
+        .blocks
+        .iter()
+        .filter(|b| b.worn_through > 0.0)
+        .map(|b| format!("{:.3} at {:.3e}", b.worn_through, b.cycles))
+        .collect();
+    for b in &r.blocks {
+        let f = |p: f64, c: [f64; 2]| format!("{p:.3} [{:.3}, {:.3}]", c[0], c[1]);
+        let q = |v: [f64; 3]| format!("{:.2}/{:.2}/{:.2}", v[0], v[1], v[2]);
+        println!(
+            "  {:>11.4e}  {:>22}  {:>22}  {:>22}  {:>24}  {:>24}",
+            b.cycles,
+            f(b.non_periodic, b.non_periodic_ci),
+            f(b.contact_loss, b.contact_loss_ci),
+            f(b.dynamic_factor_exceeded, b.dynamic_factor_exceeded_ci),
+            q(b.ste_peak_to_peak_um_percentiles),
+            q(b.max_wear_depth_um_percentiles)
+        );
+    }
+    if let Some(last) = worn.last() {
+        println!("  fraction of scenarios with a tooth worn through (they stop there): {last}");
+    }
+    println!(
+        "  wrote trajectories.csv, summary.json and checkpoint.json to {} ({secs:.1} s)",
+        dir.display()
+    );
     Ok(())
 }

@@ -3,6 +3,7 @@
 pub mod atomic;
 pub mod beyond;
 pub mod csv;
+pub mod dynamic_wear_study;
 pub mod mdof_study;
 pub mod outdir;
 pub mod pairwise_study;

@@ -242,6 +242,9 @@ pub struct ReproduceSummary {
     pub pairwise_dynamics: crate::report::pairwise_study::PairwiseDynamics,
     /// Beyond the study: the cases and the frequency sweep with the multi-DOF model.
     pub mdof_dynamics: crate::report::mdof_study::MdofStudy,
+    /// Beyond the study: wear and dynamics as one loop (quasi-static, static-contact and
+    /// dynamic wear after 1e7 cycles at both loads).
+    pub dynamic_wear: crate::report::dynamic_wear_study::DynamicWearStudy,
     /// Wall time of each stage, s.
     pub stage_times_s: Vec<(String, f64)>,
 }
@@ -438,6 +441,8 @@ pub fn reproduce_on(
         out,
     )?;
     stage("beyond the study: multi-DOF dynamics", &mut stages);
+    let dynamic_wear = dynamic_wear_stage(config, &calibrations, out)?;
+    stage("beyond the study: dynamic wear loop", &mut stages);
     let mut summary = ReproduceSummary {
         format: crate::version::REPRODUCE_SUMMARY_FORMAT.into(),
         version: env!("CARGO_PKG_VERSION").into(),
@@ -455,6 +460,7 @@ pub fn reproduce_on(
         beyond_the_study: beyond,
         pairwise_dynamics: pairwise,
         mdof_dynamics: mdof,
+        dynamic_wear,
         stage_times_s: stages,
     };
     write_tables(out, &summary)?;
@@ -462,6 +468,21 @@ pub fn reproduce_on(
     write_text_atomic(&out.join("report.md"), &report_markdown(config, &summary))?;
     write_json_atomic(&out.join("summary.json"), &summary)?;
     Ok(summary)
+}
+
+/// The dynamic wear loop at both loads with the depth calibration's coefficient (the
+/// `depth` entry of `calibrations`), on the CPU reference path in f64 like the eight cases.
+fn dynamic_wear_stage(
+    config: &Config,
+    calibrations: &[(String, f64)],
+    out: &Path,
+) -> Result<crate::report::dynamic_wear_study::DynamicWearStudy> {
+    let k_w = calibrations
+        .iter()
+        .find(|c| c.0 == "depth")
+        .map(|c| c.1)
+        .ok_or_else(|| Error::Inconsistent("reproduce: no depth calibration".into()))?;
+    crate::report::dynamic_wear_study::dynamic_wear_study(config, k_w, &CpuBackend::new(), out)
 }
 
 /// The study's eight cases (two loads x four wear states), each with its files, the `2S`
@@ -1520,6 +1541,9 @@ fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
         &s.pairwise_dynamics,
     ));
     m.push_str(&crate::report::mdof_study::markdown(&s.mdof_dynamics));
+    m.push_str(&crate::report::dynamic_wear_study::markdown(
+        &s.dynamic_wear,
+    ));
     let _ = writeln!(m, "## How the classes are decided\n");
     let _ = writeln!(m, "A trajectory is **periodic(n)** when its Poincaré section repeats with period n (relative tolerance 1e-6) and its largest Lyapunov exponent is not positive; \
         **quasi-periodic** when no period ≤ 64 is found, the exponent is zero within ±max(0.005, 5/N) per period and the 0-1 test gives K ≤ 0.5; \

@@ -36,6 +36,9 @@ use std::path::Path;
 /// Format tag of the checkpoint file.
 pub const CHECKPOINT_FORMAT: &str = "gearwear-dynamic-wear-checkpoint-1";
 
+/// The class of a scenario whose tooth has worn through (it stops there).
+pub const WORN_THROUGH: &str = "worn-through";
+
 /// Most scenarios of one run.
 pub const MAX_SCENARIOS: usize = 1 << 20;
 
@@ -96,7 +99,7 @@ pub struct EnsembleState {
 pub struct BlockStatistics {
     /// Cycles.
     pub cycles: f64,
-    /// Fraction of non-periodic scenarios (quasi-periodic, chaotic or unresolved).
+    /// Fraction of non-periodic scenarios (quasi-periodic, chaotic or unresolved), of all.
     pub non_periodic: f64,
     /// Its 95 % Wilson interval.
     pub non_periodic_ci: [f64; 2],
@@ -108,7 +111,12 @@ pub struct BlockStatistics {
     pub dynamic_factor_exceeded: f64,
     /// Its 95 % Wilson interval.
     pub dynamic_factor_exceeded_ci: [f64; 2],
-    /// 5th, 50th and 95th percentiles of the STE peak-to-peak, um.
+    /// Fraction of scenarios with a tooth worn through by then (they stop; of all).
+    pub worn_through: f64,
+    /// Its 95 % Wilson interval.
+    pub worn_through_ci: [f64; 2],
+    /// 5th, 50th and 95th percentiles of the STE peak-to-peak, um (of the scenarios not worn
+    /// through; 0 when none is left).
     pub ste_peak_to_peak_um_percentiles: [f64; 3],
     /// 5th, 50th and 95th percentiles of the largest wear depth, um.
     pub max_wear_depth_um_percentiles: [f64; 3],
@@ -320,30 +328,48 @@ fn block(
     dn: f64,
 ) -> Result<Vec<BlockReport>> {
     let force_n = lp.pair().normal_force_n;
+    let k = spec.blocks;
+    let cycles = if b == k { spec.cycles } else { b as f64 * dn };
+    // A scenario whose tooth wears through stops there (class `worn-through`); the others go on.
     let prepared: Vec<_> = states
-        .par_iter()
+        .par_iter_mut()
         .map(|s| {
-            let worn = lp.worn(s)?;
+            if s.worn_through_at.is_some() {
+                return Ok(None);
+            }
+            let worn = match lp.worn(s) {
+                Ok(w) => w,
+                Err(Error::Numerical(_)) => {
+                    s.worn_through_at = Some(s.cycles);
+                    return Ok(None);
+                }
+                Err(e) => return Err(e),
+            };
             let table = lp.table(&worn, settings.steps_per_period)?;
             let ste = lp.ste_peak_to_peak_m(&worn, force_n)?;
-            Ok((worn, table, ste))
+            Ok(Some((lp.reduction_percent(&worn), table, ste)))
         })
         .collect::<Result<_>>()?;
-    let reductions: Vec<f64> = prepared
-        .iter()
-        .map(|p| lp.reduction_percent(&p.0))
+    let active: Vec<usize> = (0..states.len())
+        .filter(|&i| prepared[i].is_some())
         .collect();
-    let stes: Vec<f64> = prepared.iter().map(|p| p.2).collect();
-    let tables = prepared.into_iter().map(|p| p.1).collect();
-    let trajectories = scen
+    let mut slot = vec![usize::MAX; states.len()];
+    for (j, &i) in active.iter().enumerate() {
+        slot[i] = j;
+    }
+    let figures: Vec<Option<(f64, f64)>> = prepared
         .iter()
-        .zip(states.iter())
+        .map(|p| p.as_ref().map(|p| (p.0, p.2)))
+        .collect();
+    let tables: Vec<_> = prepared.into_iter().flatten().map(|p| p.1).collect();
+    let trajectories = active
+        .iter()
         .enumerate()
-        .map(|(i, (sc, s))| TrajectoryParams {
-            x0: s.start[0],
-            v0: s.start[1],
-            stiffness_index: i as u32,
-            ..sc.params
+        .map(|(j, &i)| TrajectoryParams {
+            x0: states[i].start[0],
+            v0: states[i].start[1],
+            stiffness_index: j as u32,
+            ..scen[i].params
         })
         .collect();
     let problem = EnsembleProblem {
@@ -353,24 +379,41 @@ fn block(
         tables,
         trajectories,
     };
-    problem.validate()?;
-    let sol = backend.solve(&problem, &|_| {})?;
-    let k = spec.blocks;
+    let sol = if active.is_empty() {
+        None
+    } else {
+        problem.validate()?;
+        Some(backend.solve(&problem, &|_| {})?)
+    };
     states
         .par_iter_mut()
         .enumerate()
         .map(|(i, s)| {
-            let f = lp.forces(&problem, &sol, i)?;
             let max_um = 1e6
                 * s.driving_depth_m
                     .iter()
                     .chain(&s.driven_depth_m)
                     .copied()
                     .fold(0.0, f64::max);
+            let (Some((reduction, ste)), Some(sol)) = (figures[i], sol.as_ref()) else {
+                return Ok(BlockReport {
+                    cycles,
+                    ste_peak_to_peak_um: 0.0,
+                    stiffness_reduction_percent: 0.0,
+                    class: WORN_THROUGH.into(),
+                    period: None,
+                    lyapunov_per_period: None,
+                    dynamic_factor: 0.0,
+                    contact_loss_fraction: 0.0,
+                    back_contact_fraction: 0.0,
+                    max_wear_depth_um: max_um,
+                });
+            };
+            let f = lp.forces(&problem, sol, slot[i])?;
             let report = BlockReport {
-                cycles: if b == k { spec.cycles } else { b as f64 * dn },
-                ste_peak_to_peak_um: 1e6 * stes[i],
-                stiffness_reduction_percent: reductions[i],
+                cycles,
+                ste_peak_to_peak_um: 1e6 * ste,
+                stiffness_reduction_percent: reduction,
                 class: f.class.map_or("quasi-static".into(), |c| c.to_string()),
                 period: f.period,
                 lyapunov_per_period: f.lyapunov_per_period,
@@ -421,11 +464,16 @@ pub fn statistics(r: &[BlockReport], threshold: f64) -> BlockStatistics {
         let (a, b) = wilson_95(k, n);
         [a, b]
     };
-    let np = count(&|b| b.class != "periodic");
+    let np = count(&|b| b.class != "periodic" && b.class != WORN_THROUGH);
+    let wt = count(&|b| b.class == WORN_THROUGH);
     let cl = count(&|b| b.contact_loss_fraction > 0.0);
     let df = count(&|b| b.dynamic_factor > threshold);
     let pct = |f: &dyn Fn(&BlockReport) -> f64| {
-        let mut v: Vec<f64> = r.iter().map(f).collect();
+        let mut v: Vec<f64> = r
+            .iter()
+            .filter(|b| b.class != WORN_THROUGH)
+            .map(f)
+            .collect();
         [0.05, 0.5, 0.95].map(|q| quantile(&mut v, q))
     };
     BlockStatistics {
@@ -436,6 +484,8 @@ pub fn statistics(r: &[BlockReport], threshold: f64) -> BlockStatistics {
         contact_loss_ci: ci(cl),
         dynamic_factor_exceeded: frac(df),
         dynamic_factor_exceeded_ci: ci(df),
+        worn_through: frac(wt),
+        worn_through_ci: ci(wt),
         ste_peak_to_peak_um_percentiles: pct(&|b| b.ste_peak_to_peak_um),
         max_wear_depth_um_percentiles: pct(&|b| b.max_wear_depth_um),
     }

@@ -179,6 +179,10 @@ pub struct LoopState {
     pub driven_depth_m: Vec<f64>,
     /// The dynamic state `[x, v]` the next block starts from (at mesh phase 0).
     pub start: [f64; 2],
+    /// Where a scenario ensemble found a tooth worn through (cycles): the scenario stops
+    /// there (a single loop stops with an error instead).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub worn_through_at: Option<f64>,
 }
 
 /// The worn pair at one state: what the dynamics and the figures need.
@@ -355,6 +359,7 @@ impl WearLoop {
             driving_depth_m: vec![0.0; n],
             driven_depth_m: vec![0.0; n],
             start,
+            worn_through_at: None,
         }
     }
 
