@@ -176,3 +176,91 @@ fn bad_input_is_named() {
     fails_with(&["wear", "--blocks", "4"], "--dynamic");
     fails_with(&["wear", "--dynamic", "--steps", "4"], "--steps");
 }
+
+/// A scenario run killed with SIGKILL after a finished block resumes (`--resume`) to the
+/// uninterrupted run's `trajectories.csv` and per-block statistics, byte for byte.
+#[test]
+fn scenarios_resume_after_sigkill_equal_the_uninterrupted_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("small.toml");
+    std::fs::write(&cfg, "[stiffness]\nsamples_per_period = 64\n").unwrap();
+    let args = |out: &std::path::Path| -> Vec<String> {
+        [
+            "--config",
+            cfg.to_str().unwrap(),
+            "wear",
+            "--dynamic",
+            "--cycles",
+            "1e7",
+            "--blocks",
+            "40",
+            "--periods",
+            "300",
+            "--transient",
+            "200",
+            "--steps-per-period",
+            "64",
+            "--scenarios",
+            "24",
+            "--sample",
+            "wear_coefficient=lognormal:5e-17:0.8",
+            "--sample",
+            "omega=uniform:0.9:1.1",
+            "--seed",
+            "3",
+            "--out",
+            out.to_str().unwrap(),
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let whole = dir.path().join("whole");
+    let o = gearwear().args(args(&whole)).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    // Start, wait for the first checkpoint, kill.
+    let killed = dir.path().join("killed");
+    let bin = assert_cmd::cargo::cargo_bin("gearwear");
+    let mut child = std::process::Command::new(&bin)
+        .args(args(&killed))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let ck = killed.join("checkpoint.json");
+    let t0 = std::time::Instant::now();
+    while !ck.exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no checkpoint appeared");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    child.wait().unwrap();
+    assert!(
+        !killed.join("trajectories.csv").exists(),
+        "the run finished before the kill: make it longer"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&std::fs::read(&ck).unwrap()).unwrap();
+    let done = v["blocks_done"].as_u64().unwrap();
+    assert!((1..41).contains(&done), "{done}");
+    // Without --resume the directory is refused; with it the run goes on.
+    let o = gearwear().args(args(&killed)).output().unwrap();
+    assert!(!o.status.success());
+    let o = gearwear()
+        .args(args(&killed))
+        .arg("--resume")
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("resumed after block"));
+    let read = |d: &std::path::Path, f: &str| std::fs::read(d.join(f)).unwrap();
+    assert_eq!(
+        read(&whole, "trajectories.csv"),
+        read(&killed, "trajectories.csv")
+    );
+    let summary = |d: &std::path::Path| -> Value {
+        serde_json::from_slice::<Value>(&read(d, "summary.json")).unwrap()["blocks"].clone()
+    };
+    assert_eq!(summary(&whole), summary(&killed));
+    let csv = String::from_utf8(read(&whole, "trajectories.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 24 * 41);
+}
