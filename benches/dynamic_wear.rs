@@ -23,6 +23,7 @@ fn bench(c: &mut Criterion) {
         driving_depth_m: ws.driving_depth_m.clone(),
         driven_depth_m: ws.driven_depth_m.clone(),
         start: [0.0, 0.0],
+        worn_through_at: None,
     };
     let worn = lp.worn(&state).unwrap();
     let w = &worn.wear;
