@@ -564,10 +564,9 @@ fn attractor_json(map: &BasinMap, k: usize, global: Option<u32>) -> serde_json::
         "count": f.count,
         "points": a.points,
         "first_initial_state": [x0, v0],
+        // Always present: null for an aperiodic or diverged attractor.
+        "period": a.period,
     });
-    if let Some(n) = a.period {
-        v["period"] = serde_json::json!(n);
-    }
     if global.is_some() {
         v["label"] = serde_json::json!(a.id);
     }

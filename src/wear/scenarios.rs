@@ -378,6 +378,7 @@ fn block(
         psi_rad: spec.psi_rad,
         tables,
         trajectories,
+        initial_states: None,
     };
     let sol = if active.is_empty() {
         None
