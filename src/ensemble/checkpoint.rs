@@ -189,13 +189,15 @@ impl Manifest {
         poincare: Option<&[u8]>,
     ) -> BatchRecord {
         let r = self.batch_range(b);
+        let (sha256, poincare_sha256) =
+            rayon::join(|| sha256_hex(rows), || poincare.map(sha256_hex));
         BatchRecord {
             seconds,
             run_id: self.run_id.clone(),
             first_id: r.start,
             end_id: r.end,
-            sha256: sha256_hex(rows),
-            poincare_sha256: poincare.map(sha256_hex),
+            sha256,
+            poincare_sha256,
         }
     }
 

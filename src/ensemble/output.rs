@@ -17,6 +17,7 @@ use crate::dynamics::{IntegrationSettings, Precision};
 use crate::error::{Error, Result};
 use crate::report::csv::format_num;
 use crate::report::plot::Plot;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
@@ -689,28 +690,39 @@ fn write_bifurcation(
     let stride = (total_pts / MAX_PLOT_POINTS as u64).max(1);
     let mut pts = Vec::new();
     for path in poincare {
-        for line in lines(path)? {
-            let line = line?;
-            let mut f = line.split(',');
-            let id: u64 = f
-                .next()
-                .and_then(|t| t.parse().ok())
-                .ok_or_else(|| Error::Parse {
-                    path: path.clone(),
-                    message: format!("bad id in `{line}`"),
-                })?;
-            let xval = s.value(spec.grid_coords(id)[0]);
-            let xs = format_num(xval);
-            for (k, t) in f.enumerate() {
-                let y: f64 = t.parse().map_err(|_| Error::Parse {
-                    path: path.clone(),
-                    message: format!("bad value `{t}`"),
-                })?;
-                w.write(format!("{id},{xs},{t}\n").as_bytes())?;
-                if (id * BIFURCATION_POINTS as u64 + k as u64) % stride == 0 {
-                    pts.push((xval, y));
+        let text: Vec<String> = lines(path)?.collect::<Result<_>>()?;
+        // Parse and format the lines on all cores, write them in order.
+        let parsed: Vec<(String, Vec<(f64, f64)>)> = text
+            .par_iter()
+            .map(|line| -> Result<(String, Vec<(f64, f64)>)> {
+                let mut f = line.split(',');
+                let id: u64 =
+                    f.next()
+                        .and_then(|t| t.parse().ok())
+                        .ok_or_else(|| Error::Parse {
+                            path: path.clone(),
+                            message: format!("bad id in `{line}`"),
+                        })?;
+                let xval = s.value(spec.grid_coords(id)[0]);
+                let xs = format_num(xval);
+                let mut rows = String::new();
+                let mut kept = Vec::new();
+                for (k, t) in f.enumerate() {
+                    let y: f64 = t.parse().map_err(|_| Error::Parse {
+                        path: path.clone(),
+                        message: format!("bad value `{t}`"),
+                    })?;
+                    rows.push_str(&format!("{id},{xs},{t}\n"));
+                    if (id * BIFURCATION_POINTS as u64 + k as u64) % stride == 0 {
+                        kept.push((xval, y));
+                    }
                 }
-            }
+                Ok((rows, kept))
+            })
+            .collect::<Result<_>>()?;
+        for (rows, kept) in parsed {
+            w.write(rows.as_bytes())?;
+            pts.extend(kept);
         }
     }
     w.finish()?;

@@ -322,21 +322,27 @@ fn progress_bar(total: u64) -> indicatif::ProgressBar {
 /// [`super::output::BIFURCATION_POINTS`] finite section points.
 fn poincare_text(sol: &EnsembleSolution, outcomes: &[Outcome], first_id: u64) -> String {
     let kp = sol.poincare_points.min(super::output::BIFURCATION_POINTS);
-    let mut text = String::new();
-    for (k, oc) in outcomes.iter().enumerate() {
-        text.push_str(&(first_id + k as u64).to_string());
-        if oc.class != super::output::Class::Diverged {
-            let pts: Vec<[f64; 2]> = sol.poincare_of(k).collect();
-            for p in &pts[pts.len() - kp..] {
-                if p[0].is_finite() {
-                    text.push(',');
-                    text.push_str(&crate::report::csv::format_num(p[0]));
+    // One line per trajectory, formatted on all cores (a million numbers per batch at the
+    // defaults: serial formatting was a third of the host work), joined in order.
+    let lines: Vec<String> = outcomes
+        .par_iter()
+        .enumerate()
+        .map(|(k, oc)| {
+            let mut line = (first_id + k as u64).to_string();
+            if oc.class != super::output::Class::Diverged {
+                let pts: Vec<[f64; 2]> = sol.poincare_of(k).collect();
+                for p in &pts[pts.len() - kp..] {
+                    if p[0].is_finite() {
+                        line.push(',');
+                        line.push_str(&crate::report::csv::format_num(p[0]));
+                    }
                 }
             }
-        }
-        text.push('\n');
-    }
-    text
+            line.push('\n');
+            line
+        })
+        .collect();
+    lines.concat()
 }
 
 /// Integrate, classify and write batch `b`; its record goes into the manifest (saved).
@@ -357,10 +363,13 @@ fn compute_batch(
     let sol = r.backend.solve(problem, progress)?;
     check_solution(&sol, problem.len())?;
     let outcomes = classify_batch(&sol, problem, r.classify);
-    let mut rows = String::with_capacity(outcomes.len() * 96);
-    for (k, (v, oc)) in values.iter().zip(&outcomes).enumerate() {
-        rows.push_str(&format_row(spec, ids.start + k as u64, v, oc));
-    }
+    let rows: String = values
+        .par_iter()
+        .zip(&outcomes)
+        .enumerate()
+        .map(|(k, (v, oc))| format_row(spec, ids.start + k as u64, v, oc))
+        .collect::<Vec<String>>()
+        .concat();
     crate::report::write_text_atomic(&Manifest::batch_rows_path(out, b), &rows)?;
     let poincare = (spec.sweeps.len() == 1).then(|| poincare_text(&sol, &outcomes, ids.start));
     if let Some(text) = &poincare {
