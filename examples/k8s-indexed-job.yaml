@@ -8,7 +8,7 @@
 # The pod sees only its JOB_COMPLETION_INDEX, not the Job's `completions`, so the shard count
 # is passed as GEARWEAR_SHARD_COUNT and must equal `completions`. `--resume` makes a retried
 # pod (backoffLimitPerIndex) continue from its last finished batch. The image must contain the
-# gearwear binary (e.g. `cargo install --path .` in a rust image, copied into a slim one).
+# gearwear binary (e.g. `cargo install --path crates/gearwear-cli` in a rust image, copied into a slim one).
 #
 # backoffLimitPerIndex needs Kubernetes >= 1.28 (feature gate JobBackoffLimitPerIndex; on by
 # default from 1.29); on older clusters delete it and rely on backoffLimit. The shards and the

@@ -43,7 +43,7 @@ case "$mode" in
   --check)
     bin="${GEARWEAR_BIN:-}"
     if [ -z "$bin" ]; then
-      cargo build --release --bin gearwear
+      cargo build --release -p gearwear-cli --bin gearwear
       bin="$target_dir/release/gearwear"
     fi
     since=""
@@ -57,7 +57,7 @@ case "$mode" in
     python3 scripts/figures.py check --bin "$bin" ${since:+--criterion "$target_dir/criterion" --criterion-since "$since"}
     ;;
   full)
-    cargo build --release --bin gearwear
+    cargo build --release -p gearwear-cli --bin gearwear
     bin="${GEARWEAR_BIN:-$target_dir/release/gearwear}"
     since=""
     load_start=""

@@ -14,7 +14,7 @@ export WGPU_BACKEND="${WGPU_BACKEND:-vulkan}"
 if [ -n "${ADAPTER:-}" ]; then export GEARWEAR_ADAPTER="$ADAPTER"; fi
 if [ -n "${SWEEP:-}" ]; then export GEARWEAR_BENCH_SWEEP=1; fi
 
-cargo build --release --offline --bin gearwear
+cargo build --release --offline -p gearwear-cli --bin gearwear
 target_dir="${CARGO_TARGET_DIR:-target}"
 "$target_dir/release/gearwear" devices
 

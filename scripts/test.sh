@@ -2,7 +2,10 @@
 # The whole gearwear test suite, on a fresh Debian machine or an existing one.
 # 1. Installs what the GPU tests need and a fresh machine lacks: Mesa's software Vulkan driver
 #    (lavapipe) and the Vulkan loader. The GPU tests fail loudly, never skip, without them.
-# 2. Runs every test in release mode (the numerics tests need optimisation).
+# 2. Runs every test of the workspace in release mode (the numerics tests need optimisation): the
+#    core library's and the CLI crate's (crates/gearwear-cli/tests run the `gearwear` binary).
+#    The Python extension (crates/gearwear-py) is built by maturin and tested by pytest in
+#    .ci/run, so it is left out here: `cargo test` needs no Python.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -20,4 +23,4 @@ fi
 # Select the Vulkan adapter explicitly: a GL llvmpipe adapter also exists on such machines.
 export WGPU_BACKEND="${WGPU_BACKEND:-vulkan}"
 # Two cores: run test binaries' threads as cargo decides, but keep output readable.
-cargo test --release "$@"
+cargo test --release --workspace --exclude gearwear-py "$@"

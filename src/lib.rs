@@ -47,16 +47,16 @@
 //! # Ok::<(), gearwear::Error>(())
 //! ```
 //!
-//! The `gearwear` binary wraps these calls, one subcommand per stage (`gearwear --help`).
+//! The `gearwear` binary (crate `gearwear-cli`) wraps these calls, one subcommand per stage
+//! (`gearwear --help`); the Python package (crate `gearwear-py`) hands them to numpy.
+//!
+//! ## Cargo features
+//! * `gpu` (default): the WGSL/wgpu backend, [`backend::gpu`]. Without it, asking for the GPU
+//!   backend is an [`Error::Gpu`] that says it is not compiled in; `auto` is the CPU path.
+//! * `plot` (default): SVG plots through plotters ([`report::plot`]). Without it, writing a plot
+//!   is an error that says plotting is not compiled in.
 
 #![warn(missing_docs)]
-
-// The GPU backend is not optional yet; `version::GPU_BACKEND` reports the `gpu` feature, so a
-// build without it must not exist until the backend can actually be left out.
-#[cfg(not(feature = "gpu"))]
-compile_error!(
-    "gearwear needs its `gpu` feature (on by default): the GPU backend cannot be left out yet"
-);
 
 pub mod analysis;
 pub mod backend;

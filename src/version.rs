@@ -66,8 +66,7 @@ pub const FORMAT_VERSIONS: &[FormatVersion] = &[
 ];
 
 /// Whether the WGSL/wgpu GPU backend is compiled into this build: the `gpu` cargo feature,
-/// on by default. Today the backend is always built (the crate refuses to build without the
-/// feature); once the GPU backend becomes optional, this stays the one place that says so.
+/// on by default; without it `--backend gpu` is an error and `auto` is the CPU path.
 pub const GPU_BACKEND: bool = cfg!(feature = "gpu");
 
 /// The text of `gearwear --version`: the version, whether the GPU backend is compiled in, and

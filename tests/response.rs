@@ -158,18 +158,4 @@ fn bad_sweeps_are_refused() {
     let mut s = linear_spec(vec![0.9, 1.0]);
     s.settings.transient = s.settings.periods;
     assert!(response(&s, &CpuBackend::new()).is_err());
-    let out = assert_cmd::Command::cargo_bin("gearwear")
-        .unwrap()
-        .args(["response", "--sweep", "omega=1:1:1"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("--sweep"), "{err}");
-    let out = assert_cmd::Command::cargo_bin("gearwear")
-        .unwrap()
-        .args(["response", "--periods", "0"])
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2));
 }

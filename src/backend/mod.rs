@@ -1,6 +1,7 @@
 //! Where an [`EnsembleProblem`] is solved. Every backend takes the same problem and returns the
 //! same [`EnsembleSolution`]; swapping CPU for GPU changes one argument.
 
+#[cfg(feature = "gpu")]
 pub mod gpu;
 pub mod select;
 

@@ -18,12 +18,22 @@
 //!
 //! `gpu` never falls back: no adapter, no f64, a shader that fails to build or a lost device is
 //! an [`Error::Gpu`] with what to do about it.
+//!
+//! # Without the `gpu` cargo feature
+//! `gpu` is an [`Error::Gpu`] saying that the backend is not compiled in ([`GPU_NOT_COMPILED_IN`]),
+//! and `auto` is the CPU path.
 
 use super::cpu::CpuBackend;
+#[cfg(feature = "gpu")]
 use super::gpu::{list_adapters, GpuBackend, GpuOptions};
-use super::{Backend, EnsembleSolution, Progress};
-use crate::dynamics::{EnsembleProblem, Precision};
+use super::Backend;
+#[cfg(feature = "gpu")]
+use super::{EnsembleSolution, Progress};
+#[cfg(feature = "gpu")]
+use crate::dynamics::EnsembleProblem;
+use crate::dynamics::Precision;
 use crate::error::{Error, Result};
+#[cfg(feature = "gpu")]
 use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Which backend the user asked for.
@@ -63,8 +73,14 @@ impl std::fmt::Display for BackendKind {
 /// A boxed backend as the runners hold it.
 pub type DynBackend = Box<dyn Backend + Send + Sync>;
 
+/// What `--backend gpu` says in a build without the `gpu` cargo feature.
+pub const GPU_NOT_COMPILED_IN: &str =
+    "the GPU backend is not compiled into this build (it was built without the \
+     `gpu` cargo feature); rebuild gearwear with its default features, or use --backend cpu";
+
 /// Open the GPU backend and build the shader `precision` needs (both Lyapunov variants are
 /// cheap to build later; building one now surfaces shader and device errors up front).
+#[cfg(feature = "gpu")]
 fn open_gpu(adapter: Option<&str>, precision: Precision) -> Result<GpuBackend> {
     let options = GpuOptions {
         adapter: adapter.map(str::to_string),
@@ -84,7 +100,16 @@ pub fn select_backend(
 ) -> Result<(DynBackend, Option<String>)> {
     match kind {
         BackendKind::Cpu => Ok((Box::new(CpuBackend::new()), None)),
+        #[cfg(not(feature = "gpu"))]
+        BackendKind::Gpu => {
+            let _ = (adapter, precision);
+            Err(Error::Gpu(GPU_NOT_COMPILED_IN.into()))
+        }
+        #[cfg(not(feature = "gpu"))]
+        BackendKind::Auto => Ok((Box::new(CpuBackend::new()), None)),
+        #[cfg(feature = "gpu")]
         BackendKind::Gpu => Ok((Box::new(open_gpu(adapter, precision)?), None)),
+        #[cfg(feature = "gpu")]
         BackendKind::Auto => {
             let wanted = adapter.is_some()
                 || list_adapters()
@@ -113,12 +138,14 @@ pub fn select_backend(
 
 /// `auto` on a GPU: solves on the GPU and, if the GPU fails, once more on the CPU (with a
 /// warning on stderr); after a failure every later solve goes to the CPU directly.
+#[cfg(feature = "gpu")]
 struct AutoBackend {
     gpu: GpuBackend,
     cpu: CpuBackend,
     fell_back: AtomicBool,
 }
 
+#[cfg(feature = "gpu")]
 impl Backend for AutoBackend {
     fn name(&self) -> String {
         if self.fell_back.load(Ordering::Relaxed) {

@@ -31,7 +31,11 @@ pub struct ResolvedConfig {
 /// Load the configuration (`--config`, or the built-in defaults); with `need_gear`, also the
 /// wear model of its gear pair (the geometry's design checks run here).
 pub fn resolve(path: Option<&Path>, need_gear: bool) -> Result<ResolvedConfig> {
-    let config = Config::load(path)?;
+    resolve_config(Config::load(path)?, need_gear)
+}
+
+/// [`resolve`] for a configuration already loaded (the Python package's `Config`).
+pub fn resolve_config(config: Config, need_gear: bool) -> Result<ResolvedConfig> {
     let canonical = serde_json::to_string(&config)
         .map_err(|e| Error::Numerical(format!("config: cannot serialise: {e}")))?;
     let model: Option<Box<dyn WearModel>> = if need_gear {
@@ -216,11 +220,14 @@ pub fn backend_family(b: &dyn Backend) -> String {
 pub fn adapter_identity(b: &dyn Backend) -> String {
     let name = b.name();
     let label = name.strip_prefix("gpu: ").unwrap_or(&name).to_string();
+    #[cfg(feature = "gpu")]
     let driver = crate::backend::gpu::list_adapters()
         .into_iter()
         .find(|a| a.label() == label)
         .map(|a| a.driver)
         .unwrap_or_default();
+    #[cfg(not(feature = "gpu"))]
+    let driver = String::new();
     if driver.is_empty() {
         label
     } else {

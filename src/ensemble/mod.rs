@@ -3,6 +3,7 @@
 pub mod checkpoint;
 pub mod inputs;
 pub mod merge;
+pub mod options;
 pub mod output;
 pub mod param;
 pub mod rng;

@@ -383,6 +383,17 @@ fn compute_batch(
 
 /// Run (or resume) this process's shard of the ensemble into `o.out`.
 pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
+    run_with(r, o, &|_, _| Ok(()))
+}
+
+/// After each batch of [`run_with`]: called with the batches finished so far and the shard's
+/// batch count; an error stops the run there (finished batches stay checkpointed, so the run
+/// can be resumed) and is returned. The Python package checks for Ctrl-C and reports progress
+/// here.
+pub type OnBatch<'a> = &'a dyn Fn(u64, u64) -> Result<()>;
+
+/// [`run`], calling `on_batch` after each batch computed.
+pub fn run_with(r: &Runner, o: &RunOptions, on_batch: OnBatch) -> Result<RunReport> {
     let started = Instant::now();
     let spec = r.spec;
     let mut s = open_session(r, o, started)?;
@@ -419,6 +430,7 @@ pub fn run(r: &Runner, o: &RunOptions) -> Result<RunReport> {
         if let Some(bar) = &bar {
             bar.set_position(done);
         }
+        on_batch(s.m.completed.len() as u64, s.m.batches)?;
     }
     if let Some(bar) = bar {
         bar.finish_and_clear();

@@ -53,7 +53,12 @@ pub struct Sample {
 impl Sample {
     /// Parse `NAME=lognormal:MEDIAN:SIGMA`, `NAME=normal:MEAN:SD` or `NAME=uniform:LO:HI`.
     pub fn parse(text: &str) -> Result<Sample> {
-        let field = "--sample";
+        Self::parse_as(text, "--sample")
+    }
+
+    /// [`Sample::parse`], naming the input `field` in errors (`--sample` on the command line, `sample`
+    /// in Python).
+    pub fn parse_as(text: &str, field: &str) -> Result<Sample> {
         let bad = |why: &str| {
             Error::invalid(
                 field,

@@ -24,7 +24,12 @@ pub struct Sweep {
 impl Sweep {
     /// Parse `NAME=LO:HI:N` (numbers in Rust/float syntax: `1e7`, `0.02`).
     pub fn parse(text: &str) -> Result<Sweep> {
-        let field = "--sweep";
+        Self::parse_as(text, "--sweep")
+    }
+
+    /// [`Sweep::parse`], naming the input `field` in errors (`--sweep` on the command line, `sweep`
+    /// in Python).
+    pub fn parse_as(text: &str, field: &str) -> Result<Sweep> {
         let bad = |why: &str| {
             Error::invalid(
                 field,

@@ -2,12 +2,14 @@
 
 pub mod atomic;
 pub mod beyond;
+pub mod classify_points;
 pub mod csv;
 pub mod mdof_study;
 pub mod outdir;
 pub mod pairwise_study;
 pub mod plot;
 pub mod reproduce;
+pub mod simulate_inputs;
 pub mod trajectory;
 
 pub use atomic::{write_atomic, write_json_atomic, write_text_atomic};

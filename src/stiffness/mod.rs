@@ -9,6 +9,7 @@
 pub mod iso;
 pub mod normalised;
 pub mod quadrature;
+pub mod summary;
 pub mod tooth;
 pub mod validity;
 

@@ -14,7 +14,7 @@ fn slurm_example_scripts_shard_and_merge() {
          --periods 60 --steps-per-period 32",
         k.display()
     );
-    let root = env!("CARGO_MANIFEST_DIR");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let run_dir = t.path().join("run");
     // An array --array=1-4: ids 1..4, MIN 1, MAX 4 (gearwear maps them to shards 0..3 of 4).
     for id in 1..=4 {
@@ -62,7 +62,7 @@ fn slurm_example_scripts_shard_and_merge() {
 /// the flags are otherwise the manifest's own.
 #[test]
 fn kubernetes_manifest_commands_shard_and_merge() {
-    let root = env!("CARGO_MANIFEST_DIR");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let job = std::fs::read_to_string(format!("{root}/examples/k8s-indexed-job.yaml")).unwrap();
     let merge = std::fs::read_to_string(format!("{root}/examples/k8s-merge-job.yaml")).unwrap();
     // The folded (`>-`) argument of the ensemble container, up to `resources:`.

@@ -7,9 +7,9 @@ use gearwear::error::Error;
 use gearwear::gear::GearPair;
 use gearwear::report::csv::{Cell, CsvTable};
 use gearwear::report::plot::Plot;
-use gearwear::stiffness::{iso, pair_stiffness, MeshCurve, PairStiffness, ToothWear};
-use gearwear::wear::{check_cycles, WearRun};
-use serde::Serialize;
+use gearwear::stiffness::summary::{check_harmonics, report, StiffnessReport, StiffnessSummary};
+use gearwear::stiffness::{pair_stiffness, MeshCurve, PairStiffness, ToothWear};
+use gearwear::wear::check_cycles;
 use std::path::{Path, PathBuf};
 
 /// Flags of `gearwear stiffness`.
@@ -42,59 +42,6 @@ pub struct Args {
     pub force: bool,
 }
 
-/// One sample of the mesh stiffness.
-#[derive(Debug, Serialize)]
-struct Sample {
-    phase: f64,
-    k_n_per_m: f64,
-    pairs: usize,
-}
-
-/// Pair stiffness components in the JSON.
-#[derive(Debug, Serialize)]
-struct Components {
-    total: f64,
-    hertz: f64,
-    bending: [f64; 2],
-    shear: [f64; 2],
-    axial: [f64; 2],
-    fillet: [f64; 2],
-}
-
-impl From<PairStiffness> for Components {
-    fn from(p: PairStiffness) -> Self {
-        Components {
-            total: p.total_n_per_m,
-            hertz: p.hertz,
-            bending: p.bending,
-            shear: p.shear,
-            axial: p.axial,
-            fillet: p.fillet,
-        }
-    }
-}
-
-/// The JSON of `gearwear stiffness`.
-#[derive(Debug, Serialize)]
-struct Output {
-    wear_cycles: f64,
-    wear_coefficient_m2_per_n: f64,
-    contact_ratio: f64,
-    mean_n_per_m: f64,
-    min_n_per_m: f64,
-    max_n_per_m: f64,
-    reference_mean_n_per_m: f64,
-    reduction_percent: f64,
-    three_pair_fraction: f64,
-    two_pair_fraction: f64,
-    one_pair_fraction: f64,
-    iso6336_mesh_n_per_m: f64,
-    iso6336_single_n_per_mm_um: f64,
-    pair_at_pitch_n_per_m: Components,
-    samples: Vec<Sample>,
-    fourier: gearwear::fourier::FourierSeries,
-}
-
 /// Run `gearwear stiffness`.
 pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
     let _out_lock = match &args.out {
@@ -115,62 +62,20 @@ pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
     }
     let m = config.stiffness.samples_per_period;
     let harmonics = args.harmonics.unwrap_or(config.dynamics.harmonics);
-    if harmonics == 0 || harmonics >= m / 2 {
-        return Err(Error::invalid(
-            "--harmonics",
-            harmonics,
-            format!("integer in [1, samples/2 - 1 = {}]", m / 2 - 1),
-        )
-        .into());
-    }
-    let pair = GearPair::new(&config)?;
-    let panels = config.stiffness.quadrature_panels;
-    let kw = config.wear.wear_coefficient_m2_per_n;
-    let mut run = WearRun::new(&config)?;
-    if args.wear_cycles > 0.0 {
-        let sev = kw * args.wear_cycles;
-        run.advance_to(sev, sev / config.wear.steps.max(1) as f64);
-    }
-    let wear = run.tooth_wear();
-    let worn = args.wear_cycles > 0.0 && kw > 0.0;
-    let wear_ref: Option<[&ToothWear; 2]> = worn.then_some([&wear[0], &wear[1]]);
-    let curve = run.curve().clone();
-    let norm = run.normalised()?;
-    let fourier = norm.fourier(harmonics);
-    let (mn, mx) = curve
-        .mesh_n_per_m
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), &v| (a.min(v), b.max(v)));
-    let iso = iso::iso6336(&pair);
-    let pitch = pair_stiffness(&pair, pair.pitch_point_position_m(), wear_ref, panels);
-    let out = Output {
-        wear_cycles: args.wear_cycles,
-        wear_coefficient_m2_per_n: kw,
-        contact_ratio: pair.contact_ratio,
-        mean_n_per_m: curve.mean_n_per_m(),
-        min_n_per_m: mn,
-        max_n_per_m: mx,
-        reference_mean_n_per_m: norm.reference_mean_n_per_m,
-        reduction_percent: norm.reduction_percent,
-        three_pair_fraction: curve.pairs_fraction(3),
-        two_pair_fraction: curve.pairs_fraction(2),
-        one_pair_fraction: curve.pairs_fraction(1),
-        iso6336_mesh_n_per_m: iso.mesh_n_per_m,
-        iso6336_single_n_per_mm_um: iso.single_n_per_mm_um,
-        pair_at_pitch_n_per_m: pitch.into(),
-        samples: curve
-            .mesh_n_per_m
-            .iter()
-            .zip(&curve.pairs)
-            .enumerate()
-            .map(|(i, (&k, &p))| Sample {
-                phase: i as f64 / m as f64,
-                k_n_per_m: k,
-                pairs: p,
-            })
-            .collect(),
-        fourier: fourier.clone(),
-    };
+    check_harmonics("--harmonics", harmonics, m)?;
+    let StiffnessReport {
+        summary: out,
+        pair,
+        curve,
+        wear,
+        panels,
+    } = report(&config, args.wear_cycles, harmonics)?;
+    let worn = wear.is_some();
+    let wear_ref: Option<[&ToothWear; 2]> = wear.as_ref().map(|w| [&w[0], &w[1]]);
+    let kw = out.wear_coefficient_m2_per_n;
+    let (mn, mx) = (out.min_n_per_m, out.max_n_per_m);
+    let iso = (out.iso6336_mesh_n_per_m, out.iso6336_single_n_per_mm_um);
+    let fourier = &out.fourier;
     if let Some(dir) = &args.out {
         write_outputs(dir, &pair, &curve, wear_ref, panels, &out)?;
     }
@@ -201,9 +106,9 @@ pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
         );
         println!(
             "  ISO 6336-1 c_gamma_alpha x b = {:.4e} N/m (c' = {:.3} N/(mm um)); ratio energy/ISO {:.3}",
-            iso.mesh_n_per_m,
-            iso.single_n_per_mm_um,
-            out.mean_n_per_m / iso.mesh_n_per_m
+            iso.0,
+            iso.1,
+            out.mean_n_per_m / iso.0
         );
         let p = &out.pair_at_pitch_n_per_m;
         println!("  pair at the pitch point: {:.4e} N/m", p.total);
@@ -232,7 +137,7 @@ fn write_outputs(
     curve: &MeshCurve,
     wear: Option<[&ToothWear; 2]>,
     panels: usize,
-    out: &Output,
+    out: &StiffnessSummary,
 ) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let m = curve.grid.samples_per_period;

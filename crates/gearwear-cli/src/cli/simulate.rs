@@ -2,9 +2,8 @@
 //! print the verdict (or JSON), and optionally write its CSV files and plots.
 
 use gearwear::config::Config;
-use gearwear::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
-use gearwear::dynamics::TrajectoryParams;
-use gearwear::report::trajectory::{self, SimulationSpec};
+use gearwear::report::simulate_inputs::{flag_name, SimulateInputs, StiffnessInput};
+use gearwear::report::trajectory;
 use std::path::PathBuf;
 
 /// Flags of `gearwear simulate`. Every model flag defaults to the `[dynamics]` section of the
@@ -77,16 +76,6 @@ pub struct Args {
     pub force: bool,
 }
 
-fn count(flag: &str, v: Option<i64>, default: u32) -> anyhow::Result<u32> {
-    match v {
-        None => Ok(default),
-        Some(n) if (0..=u32::MAX as i64).contains(&n) => Ok(n as u32),
-        Some(n) => {
-            Err(gearwear::Error::invalid(flag, n, format!("integer in [0, {}]", u32::MAX)).into())
-        }
-    }
-}
-
 /// Run `gearwear simulate`.
 pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     let _out_lock = match &args.out {
@@ -98,123 +87,39 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
         None => None,
     };
     let config = Config::load(g.config.as_deref())?;
-    let d = &config.dynamics;
-    let params = TrajectoryParams {
-        load: args.load.unwrap_or(d.load),
-        damping: args.damping.unwrap_or(d.damping),
-        fh: args.fh.unwrap_or(d.fh),
-        omega: args.omega.unwrap_or(d.omega),
-        backlash: args.backlash.unwrap_or(d.backlash),
-        x0: args.x0.unwrap_or(d.x0),
-        v0: args.v0.unwrap_or(d.v0),
-        stiffness_index: 0,
-        _pad: 0,
-        model_params: [0.0; gearwear::dynamics::params::MODEL_PARAMS],
-    };
-    // Each flag given is checked against the one parameter table, naming the flag (values from
-    // the config were checked at load, naming their keys).
-    use gearwear::ensemble::param::Param;
-    for (p, flag, v) in [
-        (Param::Load, "--load", args.load),
-        (Param::Damping, "--damping", args.damping),
-        (Param::Fh, "--fh", args.fh),
-        (Param::Omega, "--omega", args.omega),
-        (Param::Backlash, "--backlash", args.backlash),
-        (Param::X0, "--x0", args.x0),
-        (Param::V0, "--v0", args.v0),
-    ] {
-        if let Some(v) = v {
-            p.check(flag, v)?;
-        }
-    }
-    let mut params = params;
-    params.validate(1)?;
-    let psi = args.psi.unwrap_or(d.psi_rad);
-    gearwear::error::check_range("--psi", psi, -1e3, 1e3)?;
-    let steps = count(
-        "--steps-per-period",
-        args.steps_per_period,
-        d.steps_per_period,
-    )?;
-    let (lo, hi) = STEPS_PER_PERIOD_RANGE;
-    if !(lo..=hi).contains(&steps) {
-        return Err(gearwear::Error::invalid(
-            "--steps-per-period",
-            steps,
-            format!("integer in [{lo}, {hi}]"),
-        )
-        .into());
-    }
-    let periods = count("--periods", args.periods, d.periods)?;
-    let transient = count("--transient", args.transient, d.transient)?;
-    if periods == 0 {
-        return Err(gearwear::Error::invalid("--periods", periods, ">= 1").into());
-    }
-    if transient >= periods {
-        return Err(gearwear::Error::invalid(
-            "--transient",
-            transient,
-            format!("< --periods ({periods})"),
-        )
-        .into());
-    }
-    let harmonics = args.harmonics.unwrap_or(d.harmonics);
-    if !(1..=gearwear::config::MAX_HARMONICS).contains(&harmonics) {
-        return Err(gearwear::Error::invalid(
-            "--harmonics",
-            harmonics,
-            format!("integer in [1, {}]", gearwear::config::MAX_HARMONICS),
-        )
-        .into());
-    }
-    let model = args.model.unwrap_or(d.model);
+    let model = args.model.unwrap_or(config.dynamics.model);
     let per_pair = matches!(
         model,
         gearwear::dynamics::ModelKind::Pairwise | gearwear::dynamics::ModelKind::Mdof
     );
-    let mut mdof_label = None;
-    if model == gearwear::dynamics::ModelKind::Mdof {
-        let sys = gearwear::dynamics::lumped::LumpedSystem::from_config(&config)?;
-        params.model_params = sys.model_params();
-        mdof_label = Some(format!(
-            ", multi-DOF model (bearings {:.3e} / {:.3e} N/m, shafts: {})",
-            sys.bearing_stiffness_n_per_m[0],
-            sys.bearing_stiffness_n_per_m[1],
-            match sys.end_inertias_kg_m2 {
-                [None, None] => "none",
-                [Some(_), Some(_)] => "motor and load",
-                [Some(_), None] => "motor",
-                [None, Some(_)] => "load",
-            }
-        ));
+    if args.stiffness.is_some() && per_pair {
+        anyhow::bail!("--stiffness FILE gives one mesh stiffness, which the {model} model cannot use (it needs each pair's stiffness and deviation from the gear geometry); use --model study")
     }
-    let stiffness = match (&args.stiffness, args.wear_cycles) {
-        (Some(_), _) if per_pair => {
-            anyhow::bail!("--stiffness FILE gives one mesh stiffness, which the {model} model cannot use (it needs each pair's stiffness and deviation from the gear geometry); use --model study")
-        }
-        (None, cycles) if per_pair => {
-            trajectory::pairwise_stiffness(&config, cycles.unwrap_or(0.0))?
-                .0
-                .with_model(model)?
-        }
-        (Some(_), Some(_)) => {
-            anyhow::bail!("--stiffness FILE and --wear-cycles N exclude each other (a file's stiffness has no wear model)")
-        }
-        (Some(file), None) => trajectory::file_stiffness(file)?,
-        (None, cycles) => {
-            trajectory::study_stiffness(&config, cycles.unwrap_or(0.0), d.stiffness, harmonics)?.0
-        }
+    if args.stiffness.is_some() && args.wear_cycles.is_some() {
+        anyhow::bail!("--stiffness FILE and --wear-cycles N exclude each other (a file's stiffness has no wear model)")
+    }
+    let stiffness = match &args.stiffness {
+        Some(file) => StiffnessInput::from_file(file)?,
+        None => StiffnessInput::Gear,
     };
-    let mut stiffness = stiffness;
-    if let Some(l) = mdof_label {
-        stiffness.label.push_str(&l);
-    }
-    let spec = SimulationSpec {
-        params,
-        psi_rad: psi,
-        settings: trajectory::recording_settings(steps, periods, transient),
+    let inputs = SimulateInputs {
+        load: args.load,
+        wear_cycles: args.wear_cycles,
+        omega: args.omega,
+        damping: args.damping,
+        backlash: args.backlash,
+        fh: args.fh,
+        psi: args.psi,
+        x0: args.x0,
+        v0: args.v0,
+        periods: args.periods,
+        transient: args.transient,
+        steps_per_period: args.steps_per_period,
+        harmonics: args.harmonics,
         stiffness,
+        model: args.model,
     };
+    let spec = inputs.resolve(&config, &flag_name)?;
     let sim = trajectory::simulate(&spec, args.check_convergence)?;
     let summary = sim.summary();
     if let Some(dir) = &args.out {

@@ -16,7 +16,7 @@ fn task(root: &Path, run_dir: &Path, k: &Path, vars: &[(&str, &str)]) -> Output 
     let mut c = Command::new("bash");
     c.arg(format!(
         "{}/examples/slurm-ensemble.sh",
-        env!("CARGO_MANIFEST_DIR")
+        concat!(env!("CARGO_MANIFEST_DIR"), "/../..")
     ))
     .env("GEARWEAR", env!("CARGO_BIN_EXE_gearwear"))
     .env("RUN_DIR", run_dir)
@@ -56,7 +56,7 @@ fn merge(run_dir: &Path) -> Output {
     Command::new("bash")
         .arg(format!(
             "{}/examples/slurm-merge.sh",
-            env!("CARGO_MANIFEST_DIR")
+            concat!(env!("CARGO_MANIFEST_DIR"), "/../..")
         ))
         .env("GEARWEAR", env!("CARGO_BIN_EXE_gearwear"))
         .env("RUN_DIR", run_dir)
@@ -175,7 +175,7 @@ fn a_requeued_task_completes_the_merge_that_refused_the_incomplete_set() {
 
 #[test]
 fn the_example_scripts_use_a_dependency_that_survives_requeues() {
-    let root = env!("CARGO_MANIFEST_DIR");
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     for f in [
         "examples/slurm-ensemble.sh",
         "examples/slurm-merge.sh",

@@ -3,18 +3,13 @@
 
 use anyhow::Context;
 use gearwear::backend::Backend;
-use gearwear::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
-use gearwear::dynamics::{IntegrationSettings, Precision};
+use gearwear::dynamics::Precision;
 use gearwear::ensemble::checkpoint::DirMode;
-use gearwear::ensemble::inputs::ResolvedConfig;
-use gearwear::ensemble::param::Param;
+use gearwear::ensemble::options::EnsembleOptions;
 use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
-use gearwear::ensemble::sample::Sample;
 use gearwear::ensemble::shard::{detect, Shard, ShardOrigin};
-use gearwear::ensemble::spec::{EnsembleSpec, StiffnessSource};
-use gearwear::ensemble::sweep::Sweep;
-use gearwear::ensemble::wear_states::{FixedStiffness, WearModel};
 use gearwear::error::Error;
+use gearwear::report::simulate_inputs::flag_name;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -139,164 +134,30 @@ pub struct Args {
     pub batch_size: Option<u64>,
 }
 
-/// Parameters given as fixed values (each flag is [`Param::flag`]).
-fn fixed_flags(a: &Args) -> Vec<(Param, Option<f64>)> {
-    vec![
-        (Param::Load, a.load),
-        (Param::Damping, a.damping),
-        (Param::Fh, a.fh),
-        (Param::Omega, a.omega),
-        (Param::Backlash, a.backlash),
-        (Param::X0, a.x0),
-        (Param::V0, a.v0),
-        (Param::WearCycles, a.wear_cycles),
-        (Param::WearCoefficient, a.wear_coefficient),
-    ]
-}
-
-/// The series sampling per period for `S` steps: the largest divisor of `S` not above the
-/// default `max` (16), so that any accepted `--steps-per-period` works (as in `simulate`).
-pub fn series_sampling(steps_per_period: u32, max: u32) -> u32 {
-    (1..=max.max(1))
-        .rev()
-        .find(|d| steps_per_period % d == 0)
-        .unwrap_or(1)
-}
-
-/// Build the spec from the flags.
-fn build_spec(
-    a: &Args,
-    r: &ResolvedConfig,
-    stiffness: StiffnessSource,
-    default_precision: Precision,
-) -> anyhow::Result<EnsembleSpec> {
-    let d = &r.dynamics;
-    let sweeps = a
-        .sweep
-        .iter()
-        .map(|s| Sweep::parse(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let samples = a
-        .sample
-        .iter()
-        .map(|s| Sample::parse(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let mut fixed = [0.0; Param::ALL.len()];
-    fixed[Param::Load.index()] = d.load;
-    fixed[Param::Damping.index()] = d.damping;
-    fixed[Param::Fh.index()] = d.fh;
-    fixed[Param::Omega.index()] = d.omega;
-    fixed[Param::Backlash.index()] = d.backlash;
-    fixed[Param::X0.index()] = d.x0;
-    fixed[Param::V0.index()] = d.v0;
-    fixed[Param::WearCycles.index()] = 0.0;
-    fixed[Param::WearCoefficient.index()] = r.wear_coefficient_m2_per_n;
-    // Not varied, a trajectory carries no relief of its own (the configured relief is in the
-    // tables) and the torque is the configured one (informational: the load is [dynamics] load).
-    fixed[Param::TipReliefUm.index()] = 0.0;
-    fixed[Param::TorqueNm.index()] = r.config.operating.torque_nm;
-    let varied: Vec<Param> = sweeps
-        .iter()
-        .map(|s| s.param)
-        .chain(samples.iter().map(|s| s.param))
-        .collect();
-    for (p, v) in fixed_flags(a) {
-        let flag = &p.flag();
-        if let Some(v) = v {
-            if varied.contains(&p) {
-                return Err(Error::invalid(
-                    flag,
-                    v,
-                    format!("not given together with --sweep/--sample {}", p.name()),
-                )
-                .into());
-            }
-            fixed[p.index()] = p.check(flag, v)?;
-        }
-    }
-    if !samples.is_empty() && a.trajectories.is_none() {
-        return Err(Error::invalid(
-            "--trajectories",
-            "(missing)",
-            "the number of Monte Carlo draws (per grid point), required with --sample",
-        )
-        .into());
-    }
-    if samples.is_empty() && a.trajectories.is_some_and(|n| n > 1) {
-        return Err(Error::invalid(
-            "--trajectories",
-            a.trajectories.unwrap_or(0),
-            "1 without --sample: with nothing random, every draw of a grid point would be the \
-             same trajectory",
-        )
-        .into());
-    }
-    let precision = a.precision.unwrap_or(default_precision);
-    let mut dyn_cfg = d.clone();
-    if let Some(p) = a.periods {
-        if p == 0 {
-            return Err(Error::invalid("--periods", p, "a whole number >= 1").into());
-        }
-        dyn_cfg.periods = p;
-        if a.transient.is_none() {
-            dyn_cfg.transient = p / 2;
-        }
-    }
-    if let Some(t) = a.transient {
-        if t >= dyn_cfg.periods {
-            return Err(Error::invalid(
-                "--transient",
-                t,
-                format!("< the periods integrated ({})", dyn_cfg.periods),
-            )
-            .into());
-        }
-        dyn_cfg.transient = t;
-    }
-    if let Some(s) = a.steps_per_period {
-        let (lo, hi) = STEPS_PER_PERIOD_RANGE;
-        if !(lo..=hi).contains(&s) {
-            return Err(Error::invalid(
-                "--steps-per-period",
-                s,
-                format!("integer in [{lo}, {hi}]"),
-            )
-            .into());
-        }
-        dyn_cfg.steps_per_period = s;
-    }
-    let mut settings: IntegrationSettings = dyn_cfg.settings(precision);
-    settings.series_samples_per_period = series_sampling(
-        settings.steps_per_period,
-        settings.series_samples_per_period,
-    );
-    // F_m per N m of driving torque, for a varied torque_nm: F / (K_m l), F = T / r_b1.
-    let torque_varied = sweeps
-        .iter()
-        .map(|s| s.param)
-        .chain(samples.iter().map(|s| s.param))
-        .any(|p| p == Param::TorqueNm);
-    let load_per_torque_nm = if torque_varied {
-        let pair = gearwear::gear::GearPair::new(&r.config)?;
-        let km = gearwear::stiffness::unworn(&r.config)?.reference_mean_n_per_m;
-        let l = gearwear::gear::backlash::reference_length_m(&r.config)?;
-        1.0 / (pair.driving.base_radius_m * km * l)
-    } else {
-        0.0
-    };
-    let spec = EnsembleSpec {
-        fixed,
-        load_per_torque_nm,
-        psi_rad: a.psi.unwrap_or(d.psi_rad),
-        sweeps,
-        samples,
-        replicates: a.trajectories.unwrap_or(1),
+/// The ensemble's inputs from the flags (checked by the library, naming the flags).
+fn options(a: &Args, file_series: Option<gearwear::fourier::FourierSeries>) -> EnsembleOptions {
+    EnsembleOptions {
+        sweep: a.sweep.clone(),
+        sample: a.sample.clone(),
+        trajectories: a.trajectories,
         seed: a.seed,
-        settings,
-        stiffness,
-    };
-    spec.validate()?;
-    Ok(spec)
+        load: a.load,
+        damping: a.damping,
+        fh: a.fh,
+        omega: a.omega,
+        backlash: a.backlash,
+        x0: a.x0,
+        v0: a.v0,
+        psi: a.psi,
+        wear_cycles: a.wear_cycles,
+        wear_coefficient: a.wear_coefficient,
+        periods: a.periods.map(i64::from),
+        transient: a.transient.map(i64::from),
+        steps_per_period: a.steps_per_period.map(i64::from),
+        stiffness: file_series,
+        model: a.model,
+        precision: a.precision,
+    }
 }
 
 /// The backend for the flags, with its family (`cpu`/`gpu`) and a warning when `auto` fell back.
@@ -323,52 +184,19 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
         None => None,
     };
     let mut r = gearwear::ensemble::inputs::resolve(g.config.as_deref(), file_series.is_none())?;
-    let dyn_model = a.model.unwrap_or(r.dynamics.model);
+    let o = options(&a, file_series);
+    let dyn_model = o.model_kind(&r);
     let per_pair = matches!(
         dyn_model,
         gearwear::dynamics::ModelKind::Pairwise | gearwear::dynamics::ModelKind::Mdof
     );
-    if per_pair && file_series.is_some() {
+    if per_pair && o.stiffness.is_some() {
         anyhow::bail!("--stiffness FILE gives one mesh stiffness, which the {dyn_model} model cannot use (it needs each pair's stiffness and deviation from the gear geometry); use --model study");
     }
-    let (source, model): (StiffnessSource, Box<dyn WearModel>) = match file_series {
-        None if per_pair => (
-            if dyn_model == gearwear::dynamics::ModelKind::Mdof {
-                StiffnessSource::Mdof {
-                    model_params: gearwear::dynamics::lumped::LumpedSystem::from_config(&r.config)?
-                        .model_params(),
-                }
-            } else {
-                StiffnessSource::Pairwise
-            },
-            Box::new(gearwear::ensemble::inputs::PairwiseWear {
-                config: r.config.clone(),
-                relief_per_trajectory: a
-                    .sweep
-                    .iter()
-                    .chain(&a.sample)
-                    .any(|s| s.trim_start().starts_with("tip_relief_um")),
-            }),
-        ),
-        Some(series) => (
-            StiffnessSource::File {
-                series: series.clone(),
-            },
-            Box::new(FixedStiffness { series }),
-        ),
-        None => (
-            StiffnessSource::Gear {
-                representation: r.dynamics.stiffness,
-                harmonics: r.dynamics.harmonics,
-            },
-            r.model
-                .take()
-                .ok_or_else(|| anyhow::anyhow!("no wear model for the configured gear pair"))?,
-        ),
-    };
+    let (source, model) = o.source(&mut r, &flag_name)?;
     // Flags first (a bad flag fails before any adapter is opened), then the backend; without
     // --precision a GPU integrates in f32 and the CPU in f64 (its reference precision).
-    build_spec(&a, &r, source.clone(), Precision::F64)?;
+    o.build_spec(&r, source.clone(), Precision::F64, &flag_name)?;
     let env = |k: &str| std::env::var(k).ok();
     let flag = a.shard.as_deref().map(Shard::parse).transpose()?;
     let count = match a.shard_count {
@@ -391,7 +219,7 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
     } else {
         Precision::F64
     };
-    let spec = build_spec(&a, &r, source, default_precision)?;
+    let spec = o.build_spec(&r, source, default_precision, &flag_name)?;
     let quiet = a.quiet;
     if let Some(w) = warning {
         if !quiet {
