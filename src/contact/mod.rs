@@ -11,6 +11,7 @@
 pub mod ltca;
 pub mod phase;
 pub mod solve;
+pub mod summary;
 
 pub use ltca::{harmonics, ContactAnalysis, MeshContact, PressurePoint, HARMONICS};
 pub use phase::{PairPhase, UnitTipRelief};

@@ -1,7 +1,7 @@
 //! The classifier on a user's own data: Poincaré points `[x, v]` (and optionally the `x` series
 //! sampled evenly over whole mesh periods, and a Lyapunov exponent) from a measurement or
 //! another integrator, classified by exactly the rules `simulate` and `ensemble` use
-//! ([`crate::analysis::classify`]). The Python package's `classify()` calls this.
+//! ([`crate::analysis::classify()`]). The Python package's `classify()` calls this.
 
 use crate::analysis::{classify, Classification};
 use crate::backend::{EnsembleSolution, TrajectoryStatus};

@@ -4,14 +4,12 @@
 
 use super::Global;
 use gearwear::config::Config;
-use gearwear::contact::{ContactAnalysis, MeshContact, PressurePoint};
+use gearwear::contact::summary::{summary, wear_states, ContactSummary};
+use gearwear::contact::{ContactAnalysis, MeshContact};
 use gearwear::error::{check_positive, Error};
-use gearwear::gear::backlash;
 use gearwear::report::csv::{Cell, CsvTable};
 use gearwear::report::plot::Plot;
-use gearwear::stiffness::ToothWear;
-use gearwear::wear::{check_cycles, run_history, tooth_wear, STUDY_TABLE3};
-use serde::Serialize;
+use gearwear::wear::{check_cycles, STUDY_TABLE3};
 use std::path::{Path, PathBuf};
 
 /// Flags of `gearwear contact`.
@@ -55,139 +53,6 @@ const FILES: [&str; 8] = [
     "contact.json",
 ];
 
-/// A point of the Hertz pressure along the path of contact (user units).
-#[derive(Debug, Serialize)]
-struct Pressure {
-    position_mm: f64,
-    driving_diameter_mm: f64,
-    driven_diameter_mm: f64,
-    load_n: f64,
-    max_pressure_mpa: f64,
-}
-
-impl From<&PressurePoint> for Pressure {
-    fn from(p: &PressurePoint) -> Self {
-        Pressure {
-            position_mm: p.position_m * 1e3,
-            driving_diameter_mm: p.driving_diameter_m * 1e3,
-            driven_diameter_mm: p.driven_diameter_m * 1e3,
-            load_n: p.load_n,
-            max_pressure_mpa: p.max_pressure_pa * 1e-6,
-        }
-    }
-}
-
-/// The JSON of `gearwear contact` (the keys scripts depend on first).
-#[derive(Debug, Serialize)]
-struct Output {
-    ste_um: Vec<f64>,
-    ste_peak_to_peak_um: f64,
-    ste_mean_um: f64,
-    kinematic_te_um: Vec<f64>,
-    kinematic_te_peak_to_peak_um: f64,
-    loaded_pairs: Vec<usize>,
-    pair_load_n: Vec<Vec<f64>>,
-    pair_share: Vec<Vec<f64>>,
-    max_pair_share: f64,
-    three_pair_loaded_fraction: f64,
-    effective_stiffness_n_per_m: Vec<f64>,
-    ste_harmonics_um: Vec<f64>,
-    torque_nm: f64,
-    normal_force_n: f64,
-    samples: usize,
-    ste_urad: Vec<f64>,
-    ste_peak_to_peak_urad: f64,
-    two_pair_loaded_fraction: f64,
-    one_pair_loaded_fraction: f64,
-    mean_effective_stiffness_n_per_m: f64,
-    max_contact_pressure_mpa: f64,
-    contact_pressure: Vec<Pressure>,
-    wear_cycles: f64,
-    wear_coefficient_m2_per_n: f64,
-    max_wear_depth_um: [f64; 2],
-    backlash_um: f64,
-    reference_length_um: f64,
-}
-
-fn um(v: &[f64]) -> Vec<f64> {
-    v.iter().map(|x| x * 1e6).collect()
-}
-
-fn output(
-    mc: &MeshContact,
-    a: &ContactAnalysis,
-    config: &Config,
-    wear_cycles: f64,
-) -> anyhow::Result<Output> {
-    let rb1 = mc.pair.driving.base_radius_m;
-    let pressure = mc.pressure_along_path(a);
-    let max_p = pressure
-        .iter()
-        .fold(0.0, |m: f64, p| m.max(p.max_pressure_pa));
-    let wear_max = |i: usize| {
-        mc.deviations[i]
-            .wear
-            .as_ref()
-            .map_or(0.0, |w| w.max_depth_m() * 1e6)
-    };
-    Ok(Output {
-        ste_um: um(&a.ste_m),
-        ste_peak_to_peak_um: a.ste_peak_to_peak_m() * 1e6,
-        ste_mean_um: a.ste_mean_m() * 1e6,
-        kinematic_te_um: um(&a.kinematic_te_m),
-        kinematic_te_peak_to_peak_um: a.kinematic_te_peak_to_peak_m() * 1e6,
-        loaded_pairs: a.loaded_pairs.clone(),
-        pair_load_n: a.pair_load_n.clone(),
-        pair_share: a
-            .pair_load_n
-            .iter()
-            .map(|l| l.iter().map(|x| x / a.force_n).collect())
-            .collect(),
-        max_pair_share: a.max_pair_share(),
-        three_pair_loaded_fraction: a.loaded_fraction(3),
-        effective_stiffness_n_per_m: a.effective_stiffness_n_per_m.clone(),
-        ste_harmonics_um: um(&a.ste_harmonics_m),
-        torque_nm: config.operating.torque_nm,
-        normal_force_n: a.force_n,
-        samples: mc.samples(),
-        ste_urad: a.ste_m.iter().map(|d| d / rb1 * 1e6).collect(),
-        ste_peak_to_peak_urad: a.ste_peak_to_peak_m() / rb1 * 1e6,
-        two_pair_loaded_fraction: a.loaded_fraction(2),
-        one_pair_loaded_fraction: a.loaded_fraction(1),
-        mean_effective_stiffness_n_per_m: a.effective_stiffness_n_per_m.iter().sum::<f64>()
-            / a.effective_stiffness_n_per_m.len() as f64,
-        max_contact_pressure_mpa: max_p * 1e-6,
-        contact_pressure: pressure.iter().map(Pressure::from).collect(),
-        wear_cycles,
-        wear_coefficient_m2_per_n: config.wear.wear_coefficient_m2_per_n,
-        max_wear_depth_um: [wear_max(0), wear_max(1)],
-        backlash_um: backlash::backlash_m(config, &mc.pair) * 1e6,
-        reference_length_um: backlash::reference_length_m(config)? * 1e6,
-    })
-}
-
-/// Wear profiles at each of `cycles` (ascending) in one wear run; `None` for 0 cycles or no wear.
-fn wear_states(config: &Config, cycles: &[f64]) -> anyhow::Result<Vec<Option<[ToothWear; 2]>>> {
-    let max = cycles.iter().copied().fold(0.0, f64::max);
-    if max <= 0.0 || config.wear.wear_coefficient_m2_per_n == 0.0 {
-        return Ok(cycles.iter().map(|_| None).collect());
-    }
-    let pair = gearwear::gear::GearPair::new(config)?;
-    let hist = run_history(config, max, config.wear.steps, cycles)?;
-    Ok(cycles
-        .iter()
-        .map(|&n| {
-            if n <= 0.0 {
-                return None;
-            }
-            hist.snapshots
-                .iter()
-                .find(|s| s.cycles == n)
-                .map(|s| tooth_wear(&pair, &s.state))
-        })
-        .collect())
-}
-
 /// Run `gearwear contact`.
 pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
     // The one rule for output directories (a lock; nobody else's files overwritten).
@@ -230,7 +95,7 @@ pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
         })
         .collect::<anyhow::Result<_>>()?;
     let (_, mc, a) = &analyses[pick];
-    let out = output(mc, a, &config, n)?;
+    let out = summary(mc, a, &config, n)?;
     if let Some(dir) = &args.out {
         write_outputs(dir, &analyses, pick, &out)?;
     }
@@ -297,7 +162,7 @@ fn write_outputs(
     dir: &Path,
     analyses: &[(f64, MeshContact, ContactAnalysis)],
     pick: usize,
-    out: &Output,
+    out: &ContactSummary,
 ) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let m = out.samples;

@@ -1,0 +1,135 @@
+"""The Python results equal the CLI's JSON for the same inputs, bit for bit: both call the same
+library functions (geometry, stiffness, wear, one simulate case, a small ensemble on the CPU and
+on a GPU, which in CI is Mesa's lavapipe selected by WGPU_BACKEND=vulkan)."""
+
+import csv
+import math
+import os
+
+import numpy as np
+import pytest
+
+import gearwear
+
+
+def test_geometry_equals_cli(cli):
+    assert gearwear.geometry() == cli("geometry", "--json")
+
+
+def test_stiffness_equals_cli(cli):
+    want = cli("stiffness", "--wear-cycles", "2e6", "--harmonics", "12", "--json")
+    got = gearwear.stiffness(wear_cycles=2e6, harmonics=12)
+    samples = want.pop("samples")
+    np.testing.assert_array_equal(got["phase"], [s["phase"] for s in samples])
+    np.testing.assert_array_equal(got["k_n_per_m"], [s["k_n_per_m"] for s in samples])
+    np.testing.assert_array_equal(got["pairs"], [s["pairs"] for s in samples])
+    f_want, f_got = want.pop("fourier"), got["fourier"]
+    for k in ("cos", "sin"):
+        np.testing.assert_array_equal(f_got[k], f_want.pop(k))
+    assert {k: f_got[k] for k in f_want} == f_want
+    assert {k: got[k] for k in want} == want
+
+
+def test_wear_history_equals_cli(cli):
+    want = cli("wear", "--cycles", "2e6", "--steps", "20", "--json")
+    got = gearwear.wear(cycles=2e6, steps=20)
+    hist = want["stiffness_reduction_history"]
+    np.testing.assert_array_equal(got["history_cycles"], [r["cycles"] for r in hist])
+    np.testing.assert_array_equal(got["history_reduction_percent"], [r["percent"] for r in hist])
+    assert got["wear_coefficient_m2_per_n"] == want["wear_coefficient_m2_per_n"]
+    # The CLI decimates each profile to about 200 points; its maxima are the full profile's.
+    final = got["snapshots"][-1]
+    prof = [p for p in want["profiles"] if p["cycles"] == 2e6][0]
+    assert final["driving"]["depth_um"].max() == prof["driving_max_um"]
+    assert final["driven"]["depth_um"].max() == prof["driven_max_um"]
+
+
+def test_simulate_equals_cli(cli):
+    args = dict(load=0.08, wear_cycles=1e7, periods=600, transient=300)
+    want = cli(
+        "simulate", "--load", "0.08", "--wear-cycles", "1e7", "--periods", "600",
+        "--transient", "300", "--json",
+    )
+    got = gearwear.simulate(**args)
+    np.testing.assert_array_equal(got["poincare"], np.array(want.pop("poincare")))
+    np.testing.assert_array_equal(got["final_state"], np.array(want.pop("final_state")))
+    assert {k: got[k] for k in want} == want
+    assert got["label"] == "periodic-1"  # the study: periodic at heavy load, every wear state
+
+
+def _ensemble_cli(cli, tmp_path, backend):
+    out = tmp_path / f"cli-{backend}"
+    summary = cli(
+        "ensemble", "--sweep", "omega=0.8:1.6:6", "--sweep", "load=0.04:0.08:2",
+        "--periods", "120", "--steps-per-period", "32", "--backend", backend,
+        "--out", str(out), "--quiet", "--json",
+    )
+    with open(out / "trajectories.csv", newline="") as f:
+        rows = list(csv.DictReader(f))
+    return summary, rows
+
+
+def _ensemble_py(backend):
+    return gearwear.ensemble(
+        sweep=["omega=0.8:1.6:6", "load=0.04:0.08:2"], periods=120, steps_per_period=32,
+        backend=backend,
+    )
+
+
+def _same_ensemble(got, summary, rows):
+    assert got["run_id"] == summary["run_id"]
+    no_timing = lambda s: {k: v for k, v in s.items() if k != "timing"}  # noqa: E731
+    assert no_timing(got["summary"]) == no_timing(summary)
+    cols = got["columns"]
+    assert list(cols) == list(rows[0])
+    for name, col in cols.items():
+        cells = [r[name] for r in rows]
+        if col.dtype.kind == "U":
+            assert col.tolist() == cells, name
+        else:
+            want = [float(c) if c != "" else math.nan for c in cells]
+            np.testing.assert_array_equal(col.astype(np.float64), want, err_msg=name)
+
+
+def test_ensemble_on_the_cpu_equals_cli(cli, tmp_path):
+    summary, rows = _ensemble_cli(cli, tmp_path, "cpu")
+    got = _ensemble_py("cpu")
+    assert got["backend"] == "cpu" and got["out"] is None
+    _same_ensemble(got, summary, rows)
+
+
+def test_ensemble_on_a_gpu_equals_cli(cli, tmp_path):
+    # On CI machines the GPU is lavapipe (WGPU_BACKEND=vulkan); no adapter fails, never skips.
+    assert os.environ.get("WGPU_BACKEND"), "set WGPU_BACKEND (vulkan for lavapipe)"
+    summary, rows = _ensemble_cli(cli, tmp_path, "gpu")
+    got = _ensemble_py("gpu")
+    assert got["backend"] == "gpu"
+    _same_ensemble(got, summary, rows)
+    assert got["summary"]["precision"] == "f32"
+
+
+def test_ensemble_out_directory_is_the_cli_layout(tmp_path):
+    got = gearwear.ensemble(sweep=["omega=0.9:1.1:3"], periods=60, backend="cpu", out=tmp_path / "e")
+    assert got["out"] == str(tmp_path / "e")
+    assert (tmp_path / "e" / "summary.json").exists()
+    assert (tmp_path / "e" / "trajectories.csv").exists()
+    with pytest.raises(ValueError, match="trajectories"):
+        gearwear.ensemble(sample=["omega=uniform:0.9:1.1"], periods=60, backend="cpu")
+
+
+def test_contact_equals_cli(cli):
+    want = cli("contact", "--wear-cycles", "2e6", "--samples", "64", "--json")
+    got = gearwear.contact(wear_cycles=2e6, samples=64)
+    for k in ("ste_um", "kinematic_te_um", "ste_urad", "effective_stiffness_n_per_m",
+              "ste_harmonics_um", "loaded_pairs"):
+        np.testing.assert_array_equal(got[k], np.array(want.pop(k)), err_msg=k)
+    for k in ("pair_load_n", "pair_share"):  # rows padded with 0 to the most pairs in contact
+        rows = want.pop(k)
+        width = max(len(r) for r in rows)
+        assert got[k].shape == (64, width)
+        np.testing.assert_array_equal(got[k], [r + [0.0] * (width - len(r)) for r in rows])
+    assert got["ste_um"].shape == (64,) and got["pair_load_n"].shape[0] == 64
+    cp = want.pop("contact_pressure")
+    for k, col in got["contact_pressure"].items():
+        np.testing.assert_array_equal(col, [p[k] for p in cp], err_msg=k)
+    assert {k: got[k] for k in want} == want
