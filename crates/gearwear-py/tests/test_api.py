@@ -112,40 +112,36 @@ def test_config_sources():
         gearwear.Config("[dynamics]\n", dynamics={"load": 0.08})
 
 
-def _iterations_per_s(seconds: float) -> float:
-    n, t0 = 0, time.perf_counter()
-    while time.perf_counter() - t0 < seconds:
-        n += 1
-    return n / seconds
-
-
 def test_the_gil_is_released_during_an_ensemble():
-    """A Python thread keeps counting while an ensemble runs on another thread: with the GIL
-    held for the native work it would stand still for the whole run."""
-    baseline = _iterations_per_s(0.2)
+    """A Python thread keeps running while an ensemble runs on another thread: it makes
+    progress in the middle half of the ensemble call, where the GIL, were it held for the
+    native work, would stop it completely."""
     done = threading.Event()
-    result = {}
+    span = {}
 
     def work():
-        t0 = time.perf_counter()
-        result["e"] = gearwear.ensemble(
+        span["t0"] = time.perf_counter()
+        span["e"] = gearwear.ensemble(
             sweep=["omega=0.5:2.5:2048"], periods=1000, steps_per_period=128, backend="cpu"
         )
-        result["s"] = time.perf_counter() - t0
+        span["t1"] = time.perf_counter()
         done.set()
 
     t = threading.Thread(target=work)
+    stamps = []
     t.start()
-    n, t0 = 0, time.perf_counter()
+    n = 0
     while not done.is_set():
         n += 1
-    elapsed = time.perf_counter() - t0
+        if n % 1000 == 0:
+            stamps.append(time.perf_counter())
     t.join()
-    assert result["s"] > 0.3, f"the ensemble took only {result['s']:.3f} s: too short to tell"
-    rate = n / elapsed
-    # Held, the GIL would stop the counter for the whole run (rate ~ 0); released, the counter
-    # shares the cores with the worker threads.
-    assert rate > 0.05 * baseline, f"{rate:.3g} iterations/s during the run, {baseline:.3g} before"
+    t0, t1 = span["t0"], span["t1"]
+    assert t1 - t0 > 0.3, f"the ensemble took only {t1 - t0:.3f} s: too short to tell"
+    lo, hi = t0 + 0.25 * (t1 - t0), t0 + 0.75 * (t1 - t0)
+    during = sum(lo <= s <= hi for s in stamps)
+    assert during >= 10, f"{during} thousand iterations in the middle half of a {t1 - t0:.2f} s run"
+    assert span["e"]["summary"]["trajectories"] == 2048
 
 
 def test_progress_is_called_after_each_batch():
