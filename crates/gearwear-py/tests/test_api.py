@@ -5,6 +5,7 @@ user's own points, and the example script."""
 import _thread
 import os
 import pathlib
+import signal
 import subprocess
 import sys
 import threading
@@ -171,15 +172,21 @@ def test_an_exception_in_progress_stops_the_run_and_propagates(tmp_path):
 
 
 def test_ctrl_c_interrupts_between_batches():
-    timer = threading.Timer(0.3, _thread.interrupt_main)  # what Ctrl-C does
-    timer.start()
-    t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        gearwear.ensemble(
-            sweep=["omega=0.5:2.5:20000"], periods=400, backend="cpu", batch_size=256
-        )
-    timer.join()
-    assert time.perf_counter() - t0 < 30
+    # Ctrl-C is SIGINT with Python's own handler; a job started in the background (CI) may have
+    # inherited SIGINT ignored, so the handler is installed as an interactive session has it.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        timer = threading.Timer(0.3, _thread.interrupt_main)  # what Ctrl-C does
+        timer.start()
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            gearwear.ensemble(
+                sweep=["omega=0.5:2.5:20000"], periods=400, backend="cpu", batch_size=256
+            )
+        timer.join()
+        assert time.perf_counter() - t0 < 30
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def test_classify_users_points():
