@@ -11,6 +11,7 @@ mod pack;
 mod scalar;
 
 pub use blocked::SimdLevel;
+#[cfg(feature = "gpu")]
 pub(crate) use driver::start_state;
 
 use super::{Backend, EnsembleSolution, Progress, TrajectoryStatus};
