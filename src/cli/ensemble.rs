@@ -10,7 +10,7 @@ use gearwear::ensemble::inputs::ResolvedConfig;
 use gearwear::ensemble::param::Param;
 use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
 use gearwear::ensemble::sample::Sample;
-use gearwear::ensemble::shard::{detect, Shard, ShardOrigin};
+use gearwear::ensemble::shard::{detect_from_env, ShardOrigin};
 use gearwear::ensemble::spec::{EnsembleSpec, StiffnessSource};
 use gearwear::ensemble::sweep::Sweep;
 use gearwear::ensemble::wear_states::{FixedStiffness, WearModel};
@@ -369,22 +369,7 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
     // Flags first (a bad flag fails before any adapter is opened), then the backend; without
     // --precision a GPU integrates in f32 and the CPU in f64 (its reference precision).
     build_spec(&a, &r, source.clone(), Precision::F64)?;
-    let env = |k: &str| std::env::var(k).ok();
-    let flag = a.shard.as_deref().map(Shard::parse).transpose()?;
-    let count = match a.shard_count {
-        Some(n) => Some(n),
-        None => match std::env::var("GEARWEAR_SHARD_COUNT") {
-            Ok(v) if !v.trim().is_empty() => Some(v.trim().parse::<u64>().map_err(|_| {
-                Error::invalid(
-                    "GEARWEAR_SHARD_COUNT",
-                    format!("`{v}`"),
-                    "a whole number >= 1",
-                )
-            })?),
-            _ => None,
-        },
-    };
-    let (shard, origin) = detect(flag, count, &env)?;
+    let (shard, origin) = detect_from_env(a.shard.as_deref(), a.shard_count)?;
     let (backend, family, warning) = make_backend(&a, a.precision.unwrap_or(Precision::F32))?;
     let default_precision = if family == "gpu" {
         Precision::F32

@@ -1,5 +1,7 @@
 //! `gearwear merge DIR... --out DIR`: combine the shards of one ensemble run into the result of a
-//! single run (see docs/cluster.md).
+//! single run (see docs/cluster.md). The shards of a dynamic wear scenario ensemble
+//! (`gearwear wear --dynamic --scenarios N --shard I/N`) are recognised by their checkpoint's
+//! format tag and merged by `wear::scenarios::merge` (docs/dynamic_wear.md).
 
 use gearwear::ensemble::checkpoint::DirMode;
 use std::path::PathBuf;
@@ -23,6 +25,20 @@ pub struct Args {
 
 /// Run `gearwear merge`.
 pub fn run(a: Args, _g: &super::Global) -> anyhow::Result<()> {
+    use gearwear::wear::scenarios;
+    if scenarios::is_scenario_output(&a.dirs[0]) {
+        let r = scenarios::merge(&a.dirs, &a.out, a.force)?;
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&r)?);
+        } else {
+            super::wear::print_scenarios(&r, &format!("merged from {} shards", a.dirs.len()));
+            println!(
+                "  wrote trajectories.csv, summary.json and checkpoint.json to {}",
+                a.out.display()
+            );
+        }
+        return Ok(());
+    }
     let mode = if a.force {
         DirMode::Force
     } else {

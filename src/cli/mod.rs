@@ -64,7 +64,7 @@ pub enum Command {
     Basins(Box<basins::Args>),
     /// Integrate an ensemble (sweeps or Monte Carlo) on the CPU or the GPU.
     Ensemble(Box<ensemble::Args>),
-    /// Merge the outputs of ensemble shards into one result.
+    /// Merge the outputs of ensemble shards (or of dynamic wear scenario shards) into one result.
     Merge(merge::Args),
     /// Convert physical gear-pair data (speed, torque, backlash, damping) to the model's
     /// nondimensional parameters, and print the derived omega_n, w_h, F_m, l, m_e.

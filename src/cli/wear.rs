@@ -156,6 +156,20 @@ pub struct DynamicArgs {
     /// checkpoint.json; a missing or empty --out starts it).
     #[arg(long, requires = "scenarios", conflicts_with = "force")]
     pub resume: bool,
+    /// Run shard I of N (0-based) of the scenarios (ids [I N_s / N, (I + 1) N_s / N));
+    /// combine the shards' --out directories with `gearwear merge`. Default: from
+    /// SLURM_ARRAY_TASK_ID or JOB_COMPLETION_INDEX, else the whole run.
+    #[arg(
+        long,
+        value_name = "I/N",
+        allow_hyphen_values = true,
+        requires = "scenarios"
+    )]
+    pub shard: Option<String>,
+    /// Shard count for Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX gives only the index);
+    /// default: the GEARWEAR_SHARD_COUNT environment variable.
+    #[arg(long, value_name = "N", allow_hyphen_values = true, requires = "scenarios", value_parser = super::whole_u64)]
+    pub shard_count: Option<u64>,
     /// The dynamic factor whose exceedance probability is reported.
     #[arg(
         long,
@@ -230,7 +244,7 @@ pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
         Some(d) if args.dyn_args.scenarios.is_some() => Some(OutputDir::for_files(
             d,
             args.force,
-            &["checkpoint.json", "trajectories.csv", "summary.json"],
+            &gearwear::wear::scenarios::FILES,
         )?),
         Some(d) => Some(OutputDir::for_files(d, args.force, &[])?),
         None => None,
@@ -1026,22 +1040,58 @@ fn run_scenarios(
     // Check everything that needs no backend before opening one.
     let lp = gearwear::wear::dynamic::WearLoop::new(config)?;
     sspec.validate(&lp)?;
+    let (shard, origin) =
+        gearwear::ensemble::shard::detect_from_env(a.shard.as_deref(), a.shard_count)?;
+    scenarios::check_shard(&sspec, shard)?;
+    if !matches!(
+        origin,
+        gearwear::ensemble::shard::ShardOrigin::None | gearwear::ensemble::shard::ShardOrigin::Flag
+    ) {
+        eprintln!("note: shard {shard} from the {origin:?} environment");
+    }
     let (backend, warning) = gearwear::backend::select::select_backend(kind, None, precision)?;
     if let Some(w) = warning {
         eprintln!("warning: {w}");
     }
     let t0 = std::time::Instant::now();
-    let r = scenarios::run(config, &sspec, backend.as_ref(), dir, None)?.expect("runs to the end");
+    let r = scenarios::run_shard(config, &sspec, shard, backend.as_ref(), dir, None)?
+        .expect("runs to the end");
     let secs = t0.elapsed().as_secs_f64();
     if args.json {
         println!("{}", serde_json::to_string_pretty(&r)?);
         return Ok(());
     }
+    print_scenarios(&r, &format!("on {}", backend.name()));
+    if !shard.is_whole() {
+        let ids = shard.range(n as u64);
+        println!(
+            "  shard {shard}: scenarios {}..{} (combine the shards with `gearwear merge`)",
+            ids.start, ids.end
+        );
+    }
     println!(
-        "Dynamic wear scenarios: {n} scenarios x {} blocks of {:e} cycles on {}{}",
+        "  wrote trajectories.csv, summary.json and checkpoint.json to {} ({secs:.1} s)",
+        dir.display()
+    );
+    Ok(())
+}
+
+/// The table of a scenario ensemble's result (`how`: the backend, or where it was merged from).
+pub fn print_scenarios(r: &gearwear::wear::scenarios::ScenarioResult, how: &str) {
+    let sspec = &r.spec;
+    let n = match r.shard {
+        Some(sh) => format!(
+            "{} of {} scenarios (shard {sh})",
+            sh.range(sspec.scenarios as u64).count(),
+            sspec.scenarios
+        ),
+        None => format!("{} scenarios", sspec.scenarios),
+    };
+    println!(
+        "Dynamic wear scenarios: {n} x {} blocks of {:e} cycles {}{}",
         sspec.blocks,
         sspec.cycles / sspec.blocks as f64,
-        backend.name(),
+        how,
         if r.resumed_blocks > 0 {
             format!(" (resumed after block {})", r.resumed_blocks)
         } else {
@@ -1079,9 +1129,4 @@ fn run_scenarios(
     if let Some(last) = worn.last() {
         println!("  fraction of scenarios with a tooth worn through (they stop there): {last}");
     }
-    println!(
-        "  wrote trajectories.csv, summary.json and checkpoint.json to {} ({secs:.1} s)",
-        dir.display()
-    );
-    Ok(())
 }

@@ -220,6 +220,29 @@ pub fn detect(
     Ok((Shard::WHOLE, ShardOrigin::None))
 }
 
+/// [`detect`] with the process environment: `flag` is `--shard`'s text, `shard_count`
+/// `--shard-count`, else the `GEARWEAR_SHARD_COUNT` environment variable.
+pub fn detect_from_env(
+    flag: Option<&str>,
+    shard_count: Option<u64>,
+) -> Result<(Shard, ShardOrigin)> {
+    let flag = flag.map(Shard::parse).transpose()?;
+    let count = match shard_count {
+        Some(n) => Some(n),
+        None => match std::env::var("GEARWEAR_SHARD_COUNT") {
+            Ok(v) if !v.trim().is_empty() => Some(v.trim().parse::<u64>().map_err(|_| {
+                Error::invalid(
+                    "GEARWEAR_SHARD_COUNT",
+                    format!("`{v}`"),
+                    "a whole number >= 1",
+                )
+            })?),
+            _ => None,
+        },
+    };
+    detect(flag, count, &|k: &str| std::env::var(k).ok())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

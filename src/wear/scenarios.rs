@@ -16,6 +16,13 @@
 //! block. Every block is a deterministic function of the states it starts from (the CPU
 //! backend's bits do not depend on threads or batch sizes; JSON keeps f64 exactly), so a
 //! resumed run equals the uninterrupted one bit for bit.
+//!
+//! **Shards.** [`run_shard`] runs shard `I/N` ([`Shard::range`], the rule of `gearwear
+//! ensemble`): the scenario ids of its range, each the same as in the unsharded run (its
+//! Philox stream is its id's; the CPU backend's bits do not depend on the ensemble's size). Its
+//! checkpoint carries the shard, the specification and an [`identity`] hash of the
+//! configuration, backend family and gearwear version; [`merge`] checks them and writes the
+//! files the unsharded run writes, byte for byte.
 
 use super::dynamic::{
     block_settings, check_blocks, check_params, class_label, BlockReport, LoopState, WearLoop,
@@ -27,11 +34,13 @@ use crate::dynamics::{EnsembleProblem, IntegrationSettings, ModelKind, Trajector
 use crate::ensemble::output::wilson_95;
 use crate::ensemble::param::Param;
 use crate::ensemble::sample::Sample;
+use crate::ensemble::shard::Shard;
 use crate::error::{Error, Result};
 use crate::report::csv::{Cell, CsvTable};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::path::Path;
+use sha2::{Digest, Sha256};
+use std::path::{Path, PathBuf};
 
 /// Format tag of the checkpoint file.
 pub const CHECKPOINT_FORMAT: &str = "gearwear-dynamic-wear-checkpoint-1";
@@ -41,6 +50,12 @@ pub const WORN_THROUGH: &str = "worn-through";
 
 /// Most scenarios of one run.
 pub const MAX_SCENARIOS: usize = 1 << 20;
+
+/// The checkpoint's file name in the output directory.
+pub const CHECKPOINT: &str = "checkpoint.json";
+
+/// The files a scenario run (or a merge of its shards) writes into its output directory.
+pub const FILES: [&str; 3] = [CHECKPOINT, "trajectories.csv", "summary.json"];
 
 /// What a scenario ensemble runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -86,11 +101,20 @@ pub struct EnsembleState {
     pub format: String,
     /// The specification it belongs to.
     pub spec: ScenarioSpec,
+    /// [`identity`] of the configuration, backend family and gearwear version.
+    #[serde(default)]
+    pub identity: String,
+    /// The shard it covers (absent: the whole run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    /// The sampled inputs of its scenarios (ids `shard.range(spec.scenarios)`, in order).
+    #[serde(default)]
+    pub scenarios: Vec<Scenario>,
     /// Blocks finished (their records are in `records`).
     pub blocks_done: usize,
-    /// Each scenario's wear and dynamic state.
+    /// Each scenario's wear and dynamic state (of the shard's ids, in order).
     pub states: Vec<LoopState>,
-    /// `records[b][i]`: scenario `i` at block `b` (the profile at its start).
+    /// `records[b][j]`: the shard's `j`-th scenario at block `b` (the profile at its start).
     pub records: Vec<Vec<BlockReport>>,
 }
 
@@ -129,8 +153,47 @@ pub struct ScenarioResult {
     pub blocks: Vec<BlockStatistics>,
     /// The specification.
     pub spec: ScenarioSpec,
-    /// Blocks taken from a checkpoint (0: a fresh run).
+    /// The shard the statistics are over (absent: the whole run, also a merged one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<Shard>,
+    /// Blocks taken from a checkpoint (0: a fresh run, and a merge of shards).
     pub resumed_blocks: usize,
+}
+
+/// The hash (SHA-256, hex) of what decides a run's results besides its [`ScenarioSpec`]: the
+/// configuration, the backend family (`cpu`, `gpu`) and the gearwear version. A resume and a
+/// merge refuse checkpoints whose identity differs.
+pub fn identity(config: &Config, backend_family: &str) -> Result<String> {
+    #[derive(Serialize)]
+    struct Identity<'a> {
+        format: &'a str,
+        gearwear_version: &'a str,
+        config: &'a Config,
+        backend_family: &'a str,
+    }
+    let bytes = serde_json::to_vec(&Identity {
+        format: CHECKPOINT_FORMAT,
+        gearwear_version: env!("CARGO_PKG_VERSION"),
+        config,
+        backend_family,
+    })
+    .map_err(|e| Error::Numerical(format!("scenario identity: cannot serialise ({e})")))?;
+    Ok(format!("{:x}", Sha256::digest(&bytes)))
+}
+
+/// The family of a backend, `gpu` or `cpu` (the GPU's f64 bits differ from the CPU's, so
+/// shards and resumes must not mix them).
+pub fn backend_family(backend: &dyn Backend) -> &'static str {
+    if backend.name().starts_with("gpu") {
+        "gpu"
+    } else {
+        "cpu"
+    }
+}
+
+/// Whether `dir` holds a scenario run's output (its checkpoint, and no ensemble manifest).
+pub fn is_scenario_output(dir: &Path) -> bool {
+    dir.join(CHECKPOINT).is_file() && !dir.join(crate::ensemble::checkpoint::MANIFEST).exists()
 }
 
 /// Parameters a scenario may sample.
@@ -246,28 +309,71 @@ pub fn run(
     dir: &Path,
     stop_after: Option<usize>,
 ) -> Result<Option<ScenarioResult>> {
+    run_shard(config, spec, Shard::WHOLE, backend, dir, stop_after)
+}
+
+/// Check that `shard` can run `spec` (no empty shard).
+pub fn check_shard(spec: &ScenarioSpec, shard: Shard) -> Result<()> {
+    if shard.count > spec.scenarios as u64 {
+        return Err(Error::invalid(
+            "--shard",
+            shard,
+            format!(
+                "a shard count N <= --scenarios ({}): every shard runs at least one scenario",
+                spec.scenarios
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// [`run`] for shard `shard` of the ensemble: the scenario ids `shard.range(spec.scenarios)`,
+/// each computing what the unsharded run computes for it. Its `trajectories.csv` holds its ids'
+/// rows, its `summary.json` the statistics over its scenarios; [`merge`] combines the shards.
+pub fn run_shard(
+    config: &Config,
+    spec: &ScenarioSpec,
+    shard: Shard,
+    backend: &dyn Backend,
+    dir: &Path,
+    stop_after: Option<usize>,
+) -> Result<Option<ScenarioResult>> {
     let lp = WearLoop::new(config)?;
     spec.validate(&lp)?;
+    check_shard(spec, shard)?;
     let settings = block_settings(&spec.settings, spec.series_periods);
-    let scen: Vec<Scenario> = (0..spec.scenarios)
-        .map(|i| spec.scenario(config, i))
+    let ids = shard.range(spec.scenarios as u64);
+    let scen: Vec<Scenario> = ids
+        .clone()
+        .map(|i| spec.scenario(config, i as usize))
         .collect::<Result<_>>()?;
     for s in &scen {
         s.params.validate(1)?;
     }
+    let ident = identity(config, backend_family(backend))?;
+    let tag = (!shard.is_whole()).then_some(shard);
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let ck = dir.join("checkpoint.json");
+    let ck = dir.join(CHECKPOINT);
     let mut st = match std::fs::read(&ck) {
         Ok(bytes) => {
-            let s: EnsembleState = serde_json::from_slice(&bytes).map_err(|e| {
-                Error::Inconsistent(format!(
-                    "{}: not a dynamic wear checkpoint ({e})",
-                    ck.display()
-                ))
-            })?;
-            if s.format != CHECKPOINT_FORMAT || s.spec != *spec {
+            let s = parse_checkpoint(&ck, &bytes)?;
+            if s.spec != *spec || s.identity != ident {
                 return Err(Error::Inconsistent(format!(
-                    "{} belongs to another run (a different specification); use another --out",
+                    "{} belongs to another run (a different specification, configuration or \
+                     backend family); use another --out",
+                    ck.display()
+                )));
+            }
+            if s.shard != tag {
+                return Err(Error::Inconsistent(format!(
+                    "{} holds shard {} but this run is shard {shard}; use that shard's --out",
+                    ck.display(),
+                    s.shard.unwrap_or(Shard::WHOLE),
+                )));
+            }
+            if s.scenarios != scen || s.states.len() != scen.len() {
+                return Err(Error::Inconsistent(format!(
+                    "{}: its scenarios do not match the specification's; use another --out",
                     ck.display()
                 )));
             }
@@ -276,6 +382,9 @@ pub fn run(
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => EnsembleState {
             format: CHECKPOINT_FORMAT.into(),
             spec: spec.clone(),
+            identity: ident,
+            shard: tag,
+            scenarios: scen.clone(),
             blocks_done: 0,
             states: scen
                 .iter()
@@ -300,18 +409,222 @@ pub fn run(
         done_here += 1;
         crate::report::write_json_atomic(&ck, &st)?;
     }
+    finish(dir, &st, resumed)
+}
+
+/// Read a checkpoint's bytes (`path` names it in errors), checking its format tag.
+fn parse_checkpoint(path: &Path, bytes: &[u8]) -> Result<EnsembleState> {
+    let s: EnsembleState = serde_json::from_slice(bytes).map_err(|e| {
+        Error::Inconsistent(format!(
+            "{}: not a dynamic wear checkpoint ({e})",
+            path.display()
+        ))
+    })?;
+    if s.format != CHECKPOINT_FORMAT {
+        return Err(Error::Inconsistent(format!(
+            "{} has format `{}`, this gearwear reads `{CHECKPOINT_FORMAT}`",
+            path.display(),
+            s.format
+        )));
+    }
+    Ok(s)
+}
+
+/// The result files of a finished state: `trajectories.csv` and `summary.json`.
+fn finish(dir: &Path, st: &EnsembleState, resumed: usize) -> Result<Option<ScenarioResult>> {
     let result = ScenarioResult {
         blocks: st
             .records
             .iter()
-            .map(|r| statistics(r, spec.dynamic_factor_threshold))
+            .map(|r| statistics(r, st.spec.dynamic_factor_threshold))
             .collect(),
-        spec: spec.clone(),
+        spec: st.spec.clone(),
+        shard: st.shard,
         resumed_blocks: resumed,
     };
-    write_trajectories(&dir.join("trajectories.csv"), &scen, &st.records)?;
+    let first = st
+        .shard
+        .map_or(0, |s| s.range(st.spec.scenarios as u64).start);
+    write_trajectories(
+        &dir.join("trajectories.csv"),
+        first as usize,
+        &st.scenarios,
+        &st.records,
+    )?;
     crate::report::write_json_atomic(&dir.join("summary.json"), &result)?;
     Ok(Some(result))
+}
+
+/// The first field in which two specifications differ (for a merge's refusal).
+fn spec_difference(a: &ScenarioSpec, b: &ScenarioSpec) -> &'static str {
+    if a.seed != b.seed {
+        "the seeds (--seed)"
+    } else if a.scenarios != b.scenarios {
+        "the scenario counts (--scenarios)"
+    } else if a.blocks != b.blocks {
+        "the block counts (--blocks)"
+    } else if a.cycles != b.cycles {
+        "the cycles (--cycles)"
+    } else if a.samples != b.samples {
+        "the sampled inputs (--sample)"
+    } else {
+        "the specifications (parameters, settings or threshold)"
+    }
+}
+
+/// Merge the output directories `dirs` of the shards of one scenario ensemble (every shard
+/// once, any order) into `out` (claimed as `--out`: new or empty, or with `force` gearwear's
+/// files there replaced): the `checkpoint.json`, `trajectories.csv` (rows in scenario-id
+/// order) and `summary.json` (statistics recomputed over all scenarios) of the unsharded run,
+/// byte for byte. Refused, naming the directories: shards of different specifications
+/// (seeds, blocks, ...) or identities (configuration, backend family, gearwear version), shard
+/// counts that disagree, a shard given twice, a missing shard, an unfinished shard.
+pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<ScenarioResult> {
+    if dirs.is_empty() {
+        return Err(Error::invalid(
+            "merge DIR...",
+            "(none)",
+            "at least one shard directory",
+        ));
+    }
+    for d in dirs {
+        if same_dir(d, out) {
+            return Err(Error::invalid(
+                "--out",
+                out.display(),
+                "a directory other than the shard directories",
+            ));
+        }
+    }
+    let mut shards: Vec<(EnsembleState, &PathBuf)> = Vec::new();
+    for d in dirs {
+        let ck = d.join(CHECKPOINT);
+        let bytes = std::fs::read(&ck).map_err(|e| {
+            Error::Inconsistent(format!(
+                "{} is not a dynamic wear scenario output (no readable {CHECKPOINT}: {e}); \
+                 give the --out directories of `gearwear wear --dynamic --scenarios N --shard I/N`",
+                d.display()
+            ))
+        })?;
+        shards.push((parse_checkpoint(&ck, &bytes)?, d));
+    }
+    let count = |s: &EnsembleState| s.shard.unwrap_or(Shard::WHOLE);
+    let (first, first_dir) = (&shards[0].0, shards[0].1);
+    for (s, d) in &shards[1..] {
+        if s.spec != first.spec {
+            return Err(Error::Inconsistent(format!(
+                "{} and {} are shards of different runs: {} differ",
+                d.display(),
+                first_dir.display(),
+                spec_difference(&s.spec, &first.spec)
+            )));
+        }
+        if s.identity != first.identity {
+            return Err(Error::Inconsistent(format!(
+                "{} and {} are shards of different runs: the configuration, backend family or \
+                 gearwear version differ",
+                d.display(),
+                first_dir.display()
+            )));
+        }
+        if count(s).count != count(first).count {
+            return Err(Error::Inconsistent(format!(
+                "{} is shard {} but {} is shard {}: the shard counts differ",
+                d.display(),
+                count(s),
+                first_dir.display(),
+                count(first)
+            )));
+        }
+    }
+    let n = count(first).count;
+    let mut by_index: Vec<Option<usize>> = vec![None; n as usize];
+    for (k, (s, d)) in shards.iter().enumerate() {
+        let slot = &mut by_index[count(s).index as usize];
+        if let Some(prev) = *slot {
+            return Err(Error::Inconsistent(format!(
+                "shard {} given twice: {} and {}",
+                count(s),
+                shards[prev].1.display(),
+                d.display()
+            )));
+        }
+        *slot = Some(k);
+    }
+    let missing: Vec<String> = by_index
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(i, _)| format!("{i}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::Inconsistent(format!(
+            "missing shard{} {} ({} of {n} given)",
+            if missing.len() > 1 { "s" } else { "" },
+            missing.join(", "),
+            shards.len()
+        )));
+    }
+    let spec = first.spec.clone();
+    for (s, d) in &shards {
+        if s.blocks_done < spec.blocks + 1 {
+            return Err(Error::Inconsistent(format!(
+                "shard {} in {} is unfinished ({} of {} blocks); rerun it with --resume",
+                count(s),
+                d.display(),
+                s.blocks_done,
+                spec.blocks + 1
+            )));
+        }
+        let len = count(s).range(spec.scenarios as u64).count();
+        if s.states.len() != len
+            || s.scenarios.len() != len
+            || s.records.len() != spec.blocks + 1
+            || s.records.iter().any(|r| r.len() != len)
+        {
+            return Err(Error::Inconsistent(format!(
+                "{}: its checkpoint does not hold the {len} scenarios of shard {}; rerun that \
+                 shard into an empty --out",
+                d.display(),
+                count(s)
+            )));
+        }
+    }
+    let _lock = crate::report::outdir::OutputDir::for_files(out, force, &FILES)?;
+    let identity = first.identity.clone();
+    let mut order: Vec<Option<EnsembleState>> = vec![None; n as usize];
+    for (s, _) in shards {
+        let i = count(&s).index as usize;
+        order[i] = Some(s);
+    }
+    let mut merged = EnsembleState {
+        format: CHECKPOINT_FORMAT.into(),
+        spec,
+        identity,
+        shard: None,
+        scenarios: Vec::new(),
+        blocks_done: 0,
+        states: Vec::new(),
+        records: Vec::new(),
+    };
+    merged.blocks_done = merged.spec.blocks + 1;
+    merged.records = vec![Vec::new(); merged.blocks_done];
+    for s in order.into_iter().flatten() {
+        merged.scenarios.extend(s.scenarios);
+        merged.states.extend(s.states);
+        for (m, r) in merged.records.iter_mut().zip(s.records) {
+            m.extend(r);
+        }
+    }
+    crate::report::write_json_atomic(&out.join(CHECKPOINT), &merged)?;
+    Ok(finish(out, &merged, 0)?.expect("finish returns a result"))
+}
+
+fn same_dir(a: &Path, b: &Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
 }
 
 /// One block for every scenario: the worn pairs and their tables, one ensemble solve, the
@@ -492,7 +805,13 @@ pub fn statistics(r: &[BlockReport], threshold: f64) -> BlockStatistics {
     }
 }
 
-fn write_trajectories(path: &Path, scen: &[Scenario], records: &[Vec<BlockReport>]) -> Result<()> {
+/// `trajectories.csv`: one row per scenario (ids from `first`) and block.
+fn write_trajectories(
+    path: &Path,
+    first: usize,
+    scen: &[Scenario],
+    records: &[Vec<BlockReport>],
+) -> Result<()> {
     let mut t = CsvTable::new(&[
         "scenario",
         "block",
@@ -517,7 +836,7 @@ fn write_trajectories(path: &Path, scen: &[Scenario], records: &[Vec<BlockReport
             let r = &r[i];
             let p = &s.params;
             t.push(vec![
-                Cell::Int(i as i64),
+                Cell::Int((first + i) as i64),
                 Cell::Int(b as i64),
                 Cell::Num(r.cycles),
                 Cell::Num(s.wear_coefficient_m2_per_n),
