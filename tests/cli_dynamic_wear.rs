@@ -4,6 +4,7 @@
 
 use assert_cmd::Command;
 use serde_json::Value;
+use std::path::{Path, PathBuf};
 
 fn gearwear() -> Command {
     Command::cargo_bin("gearwear").unwrap()
@@ -263,4 +264,184 @@ fn scenarios_resume_after_sigkill_equal_the_uninterrupted_run() {
     assert_eq!(summary(&whole), summary(&killed));
     let csv = String::from_utf8(read(&whole, "trajectories.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 24 * 41);
+}
+
+/// The flags of a small scenario run into `out` (`cfg`: the config file).
+fn scenario_args(cfg: &Path, out: &Path, scenarios: u32, blocks: u32, seed: u32) -> Vec<String> {
+    let (scenarios, blocks, seed) = (scenarios.to_string(), blocks.to_string(), seed.to_string());
+    [
+        "--config",
+        cfg.to_str().unwrap(),
+        "wear",
+        "--dynamic",
+        "--cycles",
+        "1e7",
+        "--blocks",
+        &blocks,
+        "--periods",
+        "300",
+        "--transient",
+        "200",
+        "--steps-per-period",
+        "64",
+        "--scenarios",
+        &scenarios,
+        "--sample",
+        "wear_coefficient=lognormal:5e-17:0.8",
+        "--sample",
+        "omega=uniform:0.9:1.1",
+        "--seed",
+        &seed,
+        "--out",
+        out.to_str().unwrap(),
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+fn small_config(dir: &Path) -> PathBuf {
+    let cfg = dir.join("small.toml");
+    std::fs::write(&cfg, "[stiffness]\nsamples_per_period = 64\n").unwrap();
+    cfg
+}
+
+/// Run gearwear without the job-array variables of the environment (plus `env`), expecting
+/// success; its stdout and stderr.
+fn ok(args: &[String], env: &[(&str, &str)]) -> (String, String) {
+    let mut c = gearwear();
+    for v in [
+        "SLURM_ARRAY_TASK_ID",
+        "SLURM_ARRAY_TASK_COUNT",
+        "SLURM_ARRAY_TASK_MIN",
+        "SLURM_ARRAY_TASK_MAX",
+        "JOB_COMPLETION_INDEX",
+        "GEARWEAR_SHARD_COUNT",
+    ] {
+        c.env_remove(v);
+    }
+    c.envs(env.iter().copied());
+    let o = c.args(args).output().unwrap();
+    let (out, err) = (
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    );
+    assert!(o.status.success(), "{args:?}: {err}");
+    (out, err)
+}
+
+fn merge_args(dirs: &[&Path], out: &Path) -> Vec<String> {
+    let mut a = vec!["merge".to_string()];
+    a.extend(dirs.iter().map(|d| d.to_str().unwrap().to_string()));
+    a.extend(["--out".to_string(), out.to_str().unwrap().to_string()]);
+    a
+}
+
+fn same_files(a: &Path, b: &Path) {
+    for f in ["checkpoint.json", "trajectories.csv", "summary.json"] {
+        let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
+        assert!(
+            read(a) == read(b),
+            "{f} differs: {} {}",
+            a.display(),
+            b.display()
+        );
+    }
+}
+
+/// `wear --dynamic --scenarios 7 --shard I/3` (one shard from SLURM's array variables) and
+/// `gearwear merge` give the unsharded run's three files byte for byte; a missing shard and a
+/// shard of another seed are refused.
+#[test]
+fn scenario_shards_merge_to_the_unsharded_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = small_config(dir.path());
+    let d = |n: &str| dir.path().join(n);
+    ok(&scenario_args(&cfg, &d("whole"), 7, 3, 5), &[]);
+    let mut a0 = scenario_args(&cfg, &d("s0"), 7, 3, 5);
+    a0.extend(["--shard".into(), "0/3".into()]);
+    let (text, _) = ok(&a0, &[]);
+    assert!(text.contains("shard 0/3: scenarios 0..2"), "{text}");
+    let (_, err) = ok(
+        &scenario_args(&cfg, &d("s1"), 7, 3, 5),
+        &[
+            ("SLURM_ARRAY_TASK_ID", "1"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ],
+    );
+    assert!(err.contains("shard 1/3"), "{err}");
+    let mut a2 = scenario_args(&cfg, &d("s2"), 7, 3, 5);
+    a2.extend(["--shard".into(), "2/3".into()]);
+    ok(&a2, &[]);
+    let (text, _) = ok(
+        &merge_args(&[&d("s2"), &d("s1"), &d("s0")], &d("merged")),
+        &[],
+    );
+    assert!(text.contains("merged from 3 shards"), "{text}");
+    same_files(&d("whole"), &d("merged"));
+    let m = |dirs: &[&Path], needle: &str| {
+        let a = merge_args(dirs, &d("refused"));
+        fails_with(&a.iter().map(String::as_str).collect::<Vec<_>>(), needle);
+    };
+    m(&[&d("s0"), &d("s2")], "missing shard 1/3");
+    let mut other = scenario_args(&cfg, &d("seed6"), 7, 3, 6);
+    other.extend(["--shard".into(), "1/3".into()]);
+    ok(&other, &[]);
+    m(
+        &[&d("s0"), &d("seed6"), &d("s2")],
+        "the seeds (--seed) differ",
+    );
+    // More shards than scenarios: refused, naming --shard.
+    let mut few = scenario_args(&cfg, &d("few"), 2, 3, 5);
+    few.extend(["--shard".into(), "0/3".into()]);
+    fails_with(
+        &few.iter().map(String::as_str).collect::<Vec<_>>(),
+        "--shard",
+    );
+}
+
+/// A shard killed with SIGKILL after a finished block is refused by a merge as unfinished,
+/// resumes with `--resume --shard`, and then merges into the unsharded run's files.
+#[test]
+fn a_killed_shard_resumes_and_merges() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = small_config(dir.path());
+    let d = |n: &str| dir.path().join(n);
+    ok(&scenario_args(&cfg, &d("whole"), 24, 40, 3), &[]);
+    let sharded = |out: &Path, i: u32| {
+        let mut a = scenario_args(&cfg, out, 24, 40, 3);
+        a.extend(["--shard".into(), format!("{i}/2")]);
+        a
+    };
+    ok(&sharded(&d("s1"), 1), &[]);
+    let killed = d("s0");
+    let mut child = std::process::Command::new(assert_cmd::cargo::cargo_bin("gearwear"))
+        .args(sharded(&killed, 0))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let ck = killed.join("checkpoint.json");
+    let t0 = std::time::Instant::now();
+    while !ck.exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no checkpoint appeared");
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    child.kill().unwrap(); // SIGKILL on Unix
+    child.wait().unwrap();
+    assert!(
+        !killed.join("trajectories.csv").exists(),
+        "the shard finished before the kill: make it longer"
+    );
+    let a = merge_args(&[&killed, &d("s1")], &d("merged"));
+    fails_with(
+        &a.iter().map(String::as_str).collect::<Vec<_>>(),
+        "is unfinished",
+    );
+    let mut resume = sharded(&killed, 0);
+    resume.push("--resume".into());
+    let (text, _) = ok(&resume, &[]);
+    assert!(text.contains("resumed after block"), "{text}");
+    ok(&a, &[]);
+    same_files(&d("whole"), &d("merged"));
 }
