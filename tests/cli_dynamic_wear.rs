@@ -337,9 +337,20 @@ fn merge_args(dirs: &[&Path], out: &Path) -> Vec<String> {
     a
 }
 
+/// The three result files and the block files of both directories are equal, byte for byte.
 fn same_files(a: &Path, b: &Path) {
-    for f in ["checkpoint.json", "trajectories.csv", "summary.json"] {
-        let read = |d: &Path| std::fs::read(d.join(f)).unwrap();
+    let list = |d: &Path| -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(d.join("blocks"))
+            .unwrap()
+            .map(|e| format!("blocks/{}", e.unwrap().file_name().to_string_lossy()))
+            .collect();
+        v.sort();
+        v.extend(["checkpoint.json", "trajectories.csv", "summary.json"].map(String::from));
+        v
+    };
+    assert_eq!(list(a), list(b));
+    for f in list(a) {
+        let read = |d: &Path| std::fs::read(d.join(&f)).unwrap();
         assert!(
             read(a) == read(b),
             "{f} differs: {} {}",

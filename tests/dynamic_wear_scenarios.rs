@@ -43,7 +43,7 @@ fn spec(scenarios: usize) -> ScenarioSpec {
 }
 
 fn states(dir: &std::path::Path) -> EnsembleState {
-    serde_json::from_slice(&std::fs::read(dir.join("checkpoint.json")).unwrap()).unwrap()
+    scenarios::load_state(dir).unwrap().unwrap()
 }
 
 /// Scenario by scenario, the lockstep ensemble (one solve per block for all) gives the bits of

@@ -67,18 +67,44 @@ fn shards(root: &Path) -> Vec<PathBuf> {
         .collect()
 }
 
-/// Edit a shard's checkpoint JSON (a stand-in for a shard of another run).
+/// Edit a shard's checkpoint and block files alike (a stand-in for a shard of another run: the
+/// block files carry the format, identity and shard too).
 fn edit(dir: &Path, f: &dyn Fn(&mut serde_json::Value)) {
-    let p = dir.join("checkpoint.json");
-    let mut v: serde_json::Value = serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
-    f(&mut v);
-    std::fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
+    for name in files(dir) {
+        if name == "checkpoint.json" || name.starts_with("blocks/") {
+            let p = dir.join(name);
+            let mut v: serde_json::Value =
+                serde_json::from_slice(&std::fs::read(&p).unwrap()).unwrap();
+            f(&mut v);
+            std::fs::write(&p, serde_json::to_vec(&v).unwrap()).unwrap();
+        }
+    }
+}
+
+/// The files of a run directory: the three of [`FILES`] and the block files.
+fn files(d: &Path) -> Vec<String> {
+    let mut v: Vec<String> = FILES.iter().map(|f| f.to_string()).collect();
+    let mut blocks: Vec<String> = std::fs::read_dir(d.join("blocks"))
+        .unwrap()
+        .map(|e| format!("blocks/{}", e.unwrap().file_name().to_string_lossy()))
+        .collect();
+    blocks.sort();
+    v.extend(blocks);
+    v
 }
 
 fn copy(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for f in FILES {
-        std::fs::copy(from.join(f), to.join(f)).unwrap();
+    std::fs::create_dir_all(to.join("blocks")).unwrap();
+    for f in files(from) {
+        std::fs::copy(from.join(&f), to.join(&f)).unwrap();
+    }
+}
+
+/// The two directories hold the same files, byte for byte.
+fn same_files(a: &Path, b: &Path) {
+    assert_eq!(files(a), files(b));
+    for f in files(a) {
+        assert!(read(a, &f) == read(b, &f), "{f} differs");
     }
 }
 
@@ -129,9 +155,12 @@ fn three_shards_merge_to_the_unsharded_files() {
     .unwrap();
     assert_eq!(m.blocks, w.blocks);
     assert_eq!(m.shard, None);
-    for f in FILES {
-        assert!(read(&whole, f) == read(&out, f), "{f} differs");
-    }
+    assert_eq!(
+        files(&whole).len(),
+        3 + 4,
+        "three files and K + 1 block files"
+    );
+    same_files(&whole, &out);
     // The statistics are over all 7 (a shard's over its own).
     let s: serde_json::Value = serde_json::from_slice(&read(&dirs[2], "summary.json")).unwrap();
     assert_eq!(s["shard"]["index"], 2);
@@ -176,16 +205,16 @@ fn a_resumed_shard_equals_the_uninterrupted_one() {
         .unwrap()
         .unwrap();
     assert_eq!(r.resumed_blocks, 2);
-    for f in ["checkpoint.json", "trajectories.csv"] {
-        assert!(read(&dirs[2], f) == read(&part, f), "{f} differs");
+    for f in files(&dirs[2]) {
+        if f != "summary.json" {
+            assert!(read(&dirs[2], &f) == read(&part, &f), "{f} differs");
+        }
     }
     let from_parts = scenarios::merge(&set, &out, false).unwrap();
     let reference = root.path().join("reference");
     let whole = scenarios::merge(&dirs, &reference, false).unwrap();
     assert_eq!(from_parts.blocks, whole.blocks);
-    for f in FILES {
-        assert!(read(&reference, f) == read(&out, f), "{f} differs");
-    }
+    same_files(&reference, &out);
 }
 
 /// Shards of different seeds, blocks or configurations, of different shard counts, a missing
@@ -224,6 +253,17 @@ fn merge_refusals_name_the_problem() {
         v["format"] = "gearwear-dynamic-wear-checkpoint-0".into()
     });
     refused(&stale, &out, &["has format"]);
+    // A block file missing, or taken from another shard.
+    let lost = other("lost", &|_| {});
+    std::fs::remove_file(lost[2].join("blocks/b00001.json")).unwrap();
+    refused(&lost, &out, &["b00001.json", "unreadable"]);
+    let swapped = other("swapped", &|_| {});
+    std::fs::copy(
+        dirs[1].join("blocks/b00001.json"),
+        swapped[2].join("blocks/b00001.json"),
+    )
+    .unwrap();
+    refused(&swapped, &out, &["b00001.json", "is not block 1"]);
     let empty = root.path().join("empty");
     std::fs::create_dir_all(&empty).unwrap();
     refused(

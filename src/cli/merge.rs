@@ -1,7 +1,7 @@
 //! `gearwear merge DIR... --out DIR`: combine the shards of one ensemble run into the result of a
 //! single run (see docs/cluster.md). The shards of a dynamic wear scenario ensemble
-//! (`gearwear wear --dynamic --scenarios N --shard I/N`) are recognised by their checkpoint's
-//! format tag and merged by `wear::scenarios::merge` (docs/dynamic_wear.md).
+//! (`gearwear wear --dynamic --scenarios N --shard I/N`) are recognised by their `checkpoint.json`
+//! (format tag checked) and merged by `wear::scenarios::merge` (docs/dynamic_wear.md).
 
 use gearwear::ensemble::checkpoint::DirMode;
 use std::path::PathBuf;

@@ -10,10 +10,10 @@
 //! separation through the relief channels; needs the tip relief start diameters), `x0`, `v0`
 //! (the first block's initial state), `damping`, `fh`, `backlash`, `load`.
 //!
-//! **Checkpoints.** After every block the whole ensemble state (depths, dynamic start states,
-//! the records so far) is written atomically to `checkpoint.json` in the output directory; a
-//! run that finds a checkpoint of the same specification resumes after its last finished
-//! block. Every block is a deterministic function of the states it starts from (the CPU
+//! **Checkpoints.** After every block its records are written once, atomically, to
+//! `blocks/bNNNNN.json`, and then the ensemble state (depths, dynamic start states, the blocks
+//! done) to `checkpoint.json` in the output directory (compact JSON); a run that finds a
+//! checkpoint of the same specification resumes after its last finished block. Every block is a deterministic function of the states it starts from (the CPU
 //! backend's bits do not depend on threads or batch sizes; JSON keeps f64 exactly), so a
 //! resumed run equals the uninterrupted one bit for bit.
 //!
@@ -43,7 +43,7 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 /// Format tag of the checkpoint file.
-pub const CHECKPOINT_FORMAT: &str = "gearwear-dynamic-wear-checkpoint-1";
+pub const CHECKPOINT_FORMAT: &str = "gearwear-dynamic-wear-checkpoint-2";
 
 /// The class of a scenario whose tooth has worn through (it stops there).
 pub const WORN_THROUGH: &str = "worn-through";
@@ -53,6 +53,9 @@ pub const MAX_SCENARIOS: usize = 1 << 20;
 
 /// The checkpoint's file name in the output directory.
 pub const CHECKPOINT: &str = "checkpoint.json";
+
+/// The folder of the finished blocks' records (`bNNNNN.json`, one per block, written once).
+pub const BLOCKS: &str = "blocks";
 
 /// The files a scenario run (or a merge of its shards) writes into its output directory.
 pub const FILES: [&str; 3] = [CHECKPOINT, "trajectories.csv", "summary.json"];
@@ -110,11 +113,13 @@ pub struct EnsembleState {
     /// The sampled inputs of its scenarios (ids `shard.range(spec.scenarios)`, in order).
     #[serde(default)]
     pub scenarios: Vec<Scenario>,
-    /// Blocks finished (their records are in `records`).
+    /// Blocks finished (their records are in `records`, on disk in [`BLOCKS`]).
     pub blocks_done: usize,
     /// Each scenario's wear and dynamic state (of the shard's ids, in order).
     pub states: Vec<LoopState>,
     /// `records[b][j]`: the shard's `j`-th scenario at block `b` (the profile at its start).
+    /// Not in `checkpoint.json`: each block's records are a file of their own ([`load_state`]).
+    #[serde(skip)]
     pub records: Vec<Vec<BlockReport>>,
 }
 
@@ -354,9 +359,8 @@ pub fn run_shard(
     let tag = (!shard.is_whole()).then_some(shard);
     std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
     let ck = dir.join(CHECKPOINT);
-    let mut st = match std::fs::read(&ck) {
-        Ok(bytes) => {
-            let s = parse_checkpoint(&ck, &bytes)?;
+    let mut st = match load_state(dir)? {
+        Some(s) => {
             if s.spec != *spec || s.identity != ident {
                 return Err(Error::Inconsistent(format!(
                     "{} belongs to another run (a different specification, configuration or \
@@ -379,20 +383,22 @@ pub fn run_shard(
             }
             s
         }
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => EnsembleState {
-            format: CHECKPOINT_FORMAT.into(),
-            spec: spec.clone(),
-            identity: ident,
-            shard: tag,
-            scenarios: scen.clone(),
-            blocks_done: 0,
-            states: scen
-                .iter()
-                .map(|s| lp.start([s.params.x0, s.params.v0]))
-                .collect(),
-            records: Vec::new(),
-        },
-        Err(e) => return Err(Error::io(&ck, e)),
+        None => {
+            clear_blocks(dir)?;
+            EnsembleState {
+                format: CHECKPOINT_FORMAT.into(),
+                spec: spec.clone(),
+                identity: ident,
+                shard: tag,
+                scenarios: scen.clone(),
+                blocks_done: 0,
+                states: scen
+                    .iter()
+                    .map(|s| lp.start([s.params.x0, s.params.v0]))
+                    .collect(),
+                records: Vec::new(),
+            }
+        }
     };
     let resumed = st.blocks_done;
     let k = spec.blocks;
@@ -404,12 +410,121 @@ pub fn run_shard(
         }
         let b = st.blocks_done;
         let records = block(&lp, spec, &settings, &scen, &mut st.states, backend, b, dn)?;
+        save_block(dir, &st, b, &records)?;
         st.records.push(records);
         st.blocks_done += 1;
         done_here += 1;
-        crate::report::write_json_atomic(&ck, &st)?;
+        write_compact(&ck, &st)?;
     }
     finish(dir, &st, resumed)
+}
+
+/// One finished block's records on disk (`blocks/bNNNNN.json`).
+#[derive(Serialize, Deserialize)]
+struct BlockFile {
+    format: String,
+    identity: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    shard: Option<Shard>,
+    block: usize,
+    records: Vec<BlockReport>,
+}
+
+fn block_path(dir: &Path, b: usize) -> PathBuf {
+    dir.join(BLOCKS).join(format!("b{b:05}.json"))
+}
+
+fn is_block_file(name: &str) -> bool {
+    name.len() == "b00000.json".len()
+        && name.starts_with('b')
+        && name.ends_with(".json")
+        && name[1..6].bytes().all(|c| c.is_ascii_digit())
+}
+
+/// Remove the block files of an earlier run (a fresh start owns none; other files stay).
+fn clear_blocks(dir: &Path) -> Result<()> {
+    crate::report::outdir::remove_matching(&dir.join(BLOCKS), &is_block_file)
+}
+
+/// Serialise `value` as compact JSON (exact f64s; no `null`) and write it atomically.
+fn write_compact<T: Serialize>(path: &Path, value: &T) -> Result<()> {
+    let v = serde_json::to_value(value).map_err(|e| Error::Numerical(e.to_string()))?;
+    if let Some(at) = crate::report::atomic::find_null(&v, String::new()) {
+        return Err(Error::Numerical(format!(
+            "refusing to write {}: `{at}` is null",
+            path.display()
+        )));
+    }
+    let bytes = serde_json::to_vec(&v).map_err(|e| Error::Numerical(e.to_string()))?;
+    crate::report::atomic::write_atomic(path, &bytes)
+}
+
+/// Write block `b`'s records (before the checkpoint that counts it).
+fn save_block(dir: &Path, st: &EnsembleState, b: usize, records: &[BlockReport]) -> Result<()> {
+    let blocks = dir.join(BLOCKS);
+    std::fs::create_dir_all(&blocks).map_err(|e| Error::io(&blocks, e))?;
+    #[derive(Serialize)]
+    struct Out<'a> {
+        format: &'a str,
+        identity: &'a str,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        shard: Option<Shard>,
+        block: usize,
+        records: &'a [BlockReport],
+    }
+    write_compact(
+        &block_path(dir, b),
+        &Out {
+            format: CHECKPOINT_FORMAT,
+            identity: &st.identity,
+            shard: st.shard,
+            block: b,
+            records,
+        },
+    )
+}
+
+/// The state a run left in `dir`: its `checkpoint.json` with the records of its finished blocks
+/// (`blocks/`), checked against each other; `None` when there is no checkpoint.
+pub fn load_state(dir: &Path) -> Result<Option<EnsembleState>> {
+    let ck = dir.join(CHECKPOINT);
+    let bytes = match std::fs::read(&ck) {
+        Ok(b) => b,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => return Err(Error::io(&ck, e)),
+    };
+    let mut s = parse_checkpoint(&ck, &bytes)?;
+    for b in 0..s.blocks_done {
+        let p = block_path(dir, b);
+        let bytes = std::fs::read(&p).map_err(|e| {
+            Error::Inconsistent(format!(
+                "{} counts {} finished blocks but {} is unreadable ({e}); rerun into an empty \
+                 --out",
+                ck.display(),
+                s.blocks_done,
+                p.display()
+            ))
+        })?;
+        let f: BlockFile = serde_json::from_slice(&bytes)
+            .ok()
+            .filter(|f: &BlockFile| {
+                f.format == s.format
+                    && f.identity == s.identity
+                    && f.shard == s.shard
+                    && f.block == b
+                    && f.records.len() == s.states.len()
+            })
+            .ok_or_else(|| {
+                Error::Inconsistent(format!(
+                    "{} is not block {b} of the run in {} (another run's, or edited); rerun into \
+                 an empty --out",
+                    p.display(),
+                    ck.display()
+                ))
+            })?;
+        s.records.push(f.records);
+    }
+    Ok(Some(s))
 }
 
 /// Read a checkpoint's bytes (`path` names it in errors), checking its format tag.
@@ -498,15 +613,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<ScenarioResult
     }
     let mut shards: Vec<(EnsembleState, &PathBuf)> = Vec::new();
     for d in dirs {
-        let ck = d.join(CHECKPOINT);
-        let bytes = std::fs::read(&ck).map_err(|e| {
+        let s = load_state(d)?.ok_or_else(|| {
             Error::Inconsistent(format!(
-                "{} is not a dynamic wear scenario output (no readable {CHECKPOINT}: {e}); \
-                 give the --out directories of `gearwear wear --dynamic --scenarios N --shard I/N`",
+                "{} is not a dynamic wear scenario output (no {CHECKPOINT}); give the --out \
+                 directories of `gearwear wear --dynamic --scenarios N --shard I/N`",
                 d.display()
             ))
         })?;
-        shards.push((parse_checkpoint(&ck, &bytes)?, d));
+        shards.push((s, d));
     }
     let count = |s: &EnsembleState| s.shard.unwrap_or(Shard::WHOLE);
     let (first, first_dir) = (&shards[0].0, shards[0].1);
@@ -616,7 +730,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<ScenarioResult
             m.extend(r);
         }
     }
-    crate::report::write_json_atomic(&out.join(CHECKPOINT), &merged)?;
+    clear_blocks(out)?;
+    for (b, r) in merged.records.iter().enumerate() {
+        save_block(out, &merged, b, r)?;
+    }
+    write_compact(&out.join(CHECKPOINT), &merged)?;
     Ok(finish(out, &merged, 0)?.expect("finish returns a result"))
 }
 
