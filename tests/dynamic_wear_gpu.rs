@@ -53,7 +53,13 @@ fn run(backend: &dyn Backend, precision: Precision) -> EnsembleState {
     scenarios::run(&c, &spec(precision), backend, dir.path(), None)
         .unwrap()
         .unwrap();
-    serde_json::from_slice(&std::fs::read(dir.path().join("checkpoint.json")).unwrap()).unwrap()
+    let st = scenarios::load_state(dir.path()).unwrap().unwrap();
+    assert_eq!(
+        st.records.len(),
+        st.spec.blocks + 1,
+        "every block's records"
+    );
+    st
 }
 
 #[test]
