@@ -13,9 +13,10 @@
 //! **Checkpoints.** After every block its records are written once, atomically, to
 //! `blocks/bNNNNN.json`, and then the ensemble state (depths, dynamic start states, the blocks
 //! done) to `checkpoint.json` in the output directory (compact JSON); a run that finds a
-//! checkpoint of the same specification resumes after its last finished block. Every block is a deterministic function of the states it starts from (the CPU
-//! backend's bits do not depend on threads or batch sizes; JSON keeps f64 exactly), so a
-//! resumed run equals the uninterrupted one bit for bit.
+//! checkpoint of the same specification resumes after its last finished block. Every block is
+//! a deterministic function of the states it starts from (the CPU backend's bits do not depend
+//! on threads or batch sizes; JSON keeps f64 exactly), so a resumed run equals the
+//! uninterrupted one bit for bit.
 //!
 //! **Shards.** [`run_shard`] runs shard `I/N` ([`Shard::range`], the rule of `gearwear
 //! ensemble`): the scenario ids of its range, each the same as in the unsharded run (its
@@ -419,8 +420,8 @@ pub fn run_shard(
     finish(dir, &st, resumed)
 }
 
-/// One finished block's records on disk (`blocks/bNNNNN.json`).
-#[derive(Serialize, Deserialize)]
+/// One finished block's records on disk (`blocks/bNNNNN.json`; written by [`save_block`]).
+#[derive(Deserialize)]
 struct BlockFile {
     format: String,
     identity: String,
@@ -441,9 +442,11 @@ fn is_block_file(name: &str) -> bool {
         && name[1..6].bytes().all(|c| c.is_ascii_digit())
 }
 
-/// Remove the block files of an earlier run (a fresh start owns none; other files stay).
+/// Remove the block files (and gearwear's temporaries) of an earlier run: a fresh start owns
+/// none; other files stay.
 fn clear_blocks(dir: &Path) -> Result<()> {
-    crate::report::outdir::remove_matching(&dir.join(BLOCKS), &is_block_file)
+    use crate::report::outdir::{is_temp, remove_matching};
+    remove_matching(&dir.join(BLOCKS), &|n| is_block_file(n) || is_temp(n))
 }
 
 /// Serialise `value` as compact JSON (exact f64s; no `null`) and write it atomically.
