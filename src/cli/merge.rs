@@ -9,7 +9,8 @@ use std::path::PathBuf;
 /// Flags of `gearwear merge`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// The shard output directories (every shard of the run exactly once, in any order).
+    /// The shard output directories (every shard of the run exactly once, in any order): of
+    /// `gearwear ensemble`, or of `gearwear wear --dynamic --scenarios N --shard I/N`.
     #[arg(required = true, value_name = "DIR")]
     pub dirs: Vec<PathBuf>,
     /// Where the merged result goes.
