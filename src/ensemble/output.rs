@@ -704,16 +704,21 @@ fn write_bifurcation(
                             message: format!("bad id in `{line}`"),
                         })?;
                 let xval = s.value(spec.grid_coords(id)[0]);
-                let xs = format_num(xval);
-                let mut rows = String::new();
+                // `id,x,` once per line; each value is copied as its batch file wrote it (files
+                // this run wrote, or checked against their SHA-256 on resume and merge), and
+                // parsed only where the diagram keeps it.
+                let prefix = format!("{id},{},", format_num(xval));
+                let mut rows = String::with_capacity(line.len() * (prefix.len() + 24) / 8);
                 let mut kept = Vec::new();
                 for (k, t) in f.enumerate() {
-                    let y: f64 = t.parse().map_err(|_| Error::Parse {
-                        path: path.clone(),
-                        message: format!("bad value `{t}`"),
-                    })?;
-                    rows.push_str(&format!("{id},{xs},{t}\n"));
+                    rows.push_str(&prefix);
+                    rows.push_str(t);
+                    rows.push('\n');
                     if (id * BIFURCATION_POINTS as u64 + k as u64) % stride == 0 {
+                        let y: f64 = t.parse().map_err(|_| Error::Parse {
+                            path: path.clone(),
+                            message: format!("bad value `{t}`"),
+                        })?;
                         kept.push((xval, y));
                     }
                 }

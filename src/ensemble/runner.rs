@@ -334,7 +334,7 @@ fn poincare_text(sol: &EnsembleSolution, outcomes: &[Outcome], first_id: u64) ->
                 for p in &pts[pts.len() - kp..] {
                     if p[0].is_finite() {
                         line.push(',');
-                        line.push_str(&crate::report::csv::format_num(p[0]));
+                        crate::report::csv::push_num(&mut line, p[0]);
                     }
                 }
             }

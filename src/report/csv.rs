@@ -116,10 +116,19 @@ impl CsvTable {
 
 /// Shortest round-trip representation of a finite float.
 pub fn format_num(v: f64) -> String {
-    let s = format!("{v}");
-    if s.len() > 24 {
-        format!("{v:e}")
-    } else {
-        s
+    let mut s = String::new();
+    push_num(&mut s, v);
+    s
+}
+
+/// Append [`format_num`]`(v)` to `out` without an intermediate string (the hot path of the
+/// ensemble's Poincaré files: a million numbers per batch at the defaults).
+pub fn push_num(out: &mut String, v: f64) {
+    use std::fmt::Write as _;
+    let start = out.len();
+    let _ = write!(out, "{v}");
+    if out.len() - start > 24 {
+        out.truncate(start);
+        let _ = write!(out, "{v:e}");
     }
 }

@@ -41,7 +41,9 @@ pub fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>> {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        enc.set_compression(png::Compression::Default);
+        // Fast deflate: a plot of flat colours compresses well anyway, and the default level
+        // cost as much as the rest of an ensemble's output stage.
+        enc.set_compression(png::Compression::Fast);
         let mut wr = enc
             .write_header()
             .map_err(|e| Error::Numerical(format!("png: {e}")))?;

@@ -20,6 +20,7 @@ use crate::dynamics::phase::node_rows;
 use crate::dynamics::rk4::Real;
 use crate::dynamics::{forcing_nodes, EnsembleProblem, IntegrationSettings, ModelKind, Precision};
 use crate::error::{Error, Result};
+use rayon::prelude::*;
 
 /// Which CPU code integrates the ensemble.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -235,13 +236,37 @@ fn assemble(
     let n = records.len();
     let k = settings.poincare_points as usize;
     let sl = settings.series_len();
+    let with_stats = settings.window_samples() > 0;
+    let st = crate::backend::STATS;
+    // The big arrays are filled on all cores (their first touch and the copy were a serial
+    // tenth of an ensemble batch's wall time at the defaults).
+    let mut poincare = vec![0.0; dim * k * n];
+    let mut series = vec![0.0; sl * n];
+    let mut stats = vec![0.0; if with_stats { st * n } else { 0 }];
+    if dim * k > 0 {
+        poincare
+            .par_chunks_mut(dim * k)
+            .zip(&records)
+            .for_each(|(d, r)| d.copy_from_slice(&r.poincare));
+    }
+    if sl > 0 {
+        series
+            .par_chunks_mut(sl)
+            .zip(&records)
+            .for_each(|(d, r)| d.copy_from_slice(&r.series));
+    }
+    if with_stats {
+        for (d, r) in stats.chunks_mut(st).zip(&records) {
+            d.copy_from_slice(&r.stats);
+        }
+    }
     let mut sol = EnsembleSolution {
         len: n,
         dim,
         poincare_points: k,
-        poincare: Vec::with_capacity(dim * k * n),
+        poincare,
         series_len: sl,
-        series: Vec::with_capacity(sl * n),
+        series,
         lyapunov_log_sum: Vec::with_capacity(n),
         lyapunov_periods: if settings.lyapunov {
             settings.recorded_periods()
@@ -251,18 +276,12 @@ fn assemble(
         final_state: Vec::with_capacity(n),
         status: Vec::with_capacity(n),
         window_samples: settings.window_samples(),
-        stats: Vec::new(),
+        stats,
     };
-    let with_stats = settings.window_samples() > 0;
     for r in records {
-        sol.poincare.extend_from_slice(&r.poincare);
-        sol.series.extend_from_slice(&r.series);
         sol.lyapunov_log_sum.push(r.log_sum);
         sol.final_state.push(r.final_state);
         sol.status.push(r.status);
-        if with_stats {
-            sol.stats.extend_from_slice(&r.stats);
-        }
     }
     sol
 }
