@@ -41,9 +41,8 @@ pub fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>> {
         let mut enc = png::Encoder::new(&mut out, w, h);
         enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
-        // Fast deflate: a plot of flat colours compresses well anyway, and the default level
-        // cost as much as the rest of an ensemble's output stage.
-        enc.set_compression(png::Compression::Fast);
+        // The default level: fast deflate makes a dense diagram about four times larger.
+        enc.set_compression(png::Compression::Default);
         let mut wr = enc
             .write_header()
             .map_err(|e| Error::Numerical(format!("png: {e}")))?;
