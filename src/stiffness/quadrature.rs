@@ -37,6 +37,38 @@ pub fn integrate<const N: usize>(
     mut f: impl FnMut(f64) -> [f64; N],
 ) -> [f64; N] {
     let mut out = [0.0; N];
+    let sign = pieces(a, b, breaks, panels, |p| match p {
+        Piece::TwoPoint { mid, half, g } => {
+            let (va, vb) = (f(mid - g), f(mid + g));
+            for k in 0..N {
+                out[k] += half * (va[k] + vb[k]);
+            }
+        }
+        Piece::Gauss8 { mid, half } => {
+            for (x, wt) in GL8_NODES.iter().zip(GL8_WEIGHTS.iter()) {
+                let v = f(mid + half * x);
+                for k in 0..N {
+                    out[k] += wt * half * v[k];
+                }
+            }
+        }
+    });
+    for o in out.iter_mut() {
+        *o *= sign;
+    }
+    out
+}
+
+/// One piece of the composite rule: a 2-point Gauss rule on a sliver (nodes `mid -+ g`), or
+/// an 8-point Gauss-Legendre panel, each with its half width.
+enum Piece {
+    TwoPoint { mid: f64, half: f64, g: f64 },
+    Gauss8 { mid: f64, half: f64 },
+}
+
+/// Walk the pieces of the composite rule on `[a, b]` with `breaks` and `panels` (the rule
+/// [`integrate`] documents), in order; returns the orientation sign (`-1` when `a > b`).
+fn pieces(a: f64, b: f64, breaks: &[f64], panels: usize, mut visit: impl FnMut(Piece)) -> f64 {
     let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
     let mut cuts: Vec<f64> = Vec::with_capacity(breaks.len() + 2);
     cuts.push(lo);
@@ -58,11 +90,11 @@ pub fn integrate<const N: usize>(
         if (s1 - s0) * (16 * panels.max(1)) as f64 <= total {
             let half = 0.5 * (s1 - s0);
             let mid = s0 + half;
-            let g = half / 3f64.sqrt();
-            let (va, vb) = (f(mid - g), f(mid + g));
-            for k in 0..N {
-                out[k] += half * (va[k] + vb[k]);
-            }
+            visit(Piece::TwoPoint {
+                mid,
+                half,
+                g: half / 3f64.sqrt(),
+            });
             continue;
         }
         let n = ((panels.max(1) as f64 * (s1 - s0) / total).ceil() as usize).max(1);
@@ -70,19 +102,13 @@ pub fn integrate<const N: usize>(
         for p in 0..n {
             let p0 = s0 + w * p as f64;
             let half = 0.5 * w;
-            let mid = p0 + half;
-            for (x, wt) in GL8_NODES.iter().zip(GL8_WEIGHTS.iter()) {
-                let v = f(mid + half * x);
-                for k in 0..N {
-                    out[k] += wt * half * v[k];
-                }
-            }
+            visit(Piece::Gauss8 {
+                mid: p0 + half,
+                half,
+            });
         }
     }
-    for o in out.iter_mut() {
-        *o *= sign;
-    }
-    out
+    sign
 }
 
 /// The abscissae and weights `(x, w)` that [`integrate`] uses on `[a, b]` with `breaks` and
@@ -92,40 +118,19 @@ pub fn integrate<const N: usize>(
 /// loop's worn stiffness, `wear::dynamic`).
 pub fn rule(a: f64, b: f64, breaks: &[f64], panels: usize) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
-    let (lo, hi, sign) = if a <= b { (a, b, 1.0) } else { (b, a, -1.0) };
-    let mut cuts: Vec<f64> = Vec::with_capacity(breaks.len() + 2);
-    cuts.push(lo);
-    for &c in breaks {
-        if c > lo && c < hi {
-            cuts.push(c);
+    let sign = pieces(a, b, breaks, panels, |p| match p {
+        Piece::TwoPoint { mid, half, g } => {
+            out.push((mid - g, half));
+            out.push((mid + g, half));
         }
-    }
-    cuts.push(hi);
-    cuts.sort_by(|x, y| x.total_cmp(y));
-    let total = (hi - lo).max(f64::MIN_POSITIVE);
-    for seg in cuts.windows(2) {
-        let (s0, s1) = (seg[0], seg[1]);
-        if s1 <= s0 {
-            continue;
-        }
-        if (s1 - s0) * (16 * panels.max(1)) as f64 <= total {
-            let half = 0.5 * (s1 - s0);
-            let mid = s0 + half;
-            let g = half / 3f64.sqrt();
-            out.push((mid - g, sign * half));
-            out.push((mid + g, sign * half));
-            continue;
-        }
-        let n = ((panels.max(1) as f64 * (s1 - s0) / total).ceil() as usize).max(1);
-        let w = (s1 - s0) / n as f64;
-        for p in 0..n {
-            let p0 = s0 + w * p as f64;
-            let half = 0.5 * w;
-            let mid = p0 + half;
+        Piece::Gauss8 { mid, half } => {
             for (x, wt) in GL8_NODES.iter().zip(GL8_WEIGHTS.iter()) {
-                out.push((mid + half * x, sign * (wt * half)));
+                out.push((mid + half * x, wt * half));
             }
         }
+    });
+    for (_, w) in out.iter_mut() {
+        *w *= sign;
     }
     out
 }
