@@ -67,35 +67,8 @@ pub fn merge(dirs: &[PathBuf], out: &Path, mode: DirMode) -> Result<Summary> {
             )));
         }
     }
-    let n = first.shard.count;
-    let mut by_index: Vec<Option<usize>> = vec![None; n as usize];
-    for (k, (m, d)) in shards.iter().enumerate() {
-        let slot = &mut by_index[m.shard.index as usize];
-        if let Some(prev) = *slot {
-            return Err(Error::Inconsistent(format!(
-                "shard {} given twice: {} and {}",
-                m.shard,
-                shards[prev].1.display(),
-                d.display()
-            )));
-        }
-        *slot = Some(k);
-    }
-    let missing: Vec<String> = by_index
-        .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(i, _)| format!("{i}/{n}"))
-        .collect();
-    if !missing.is_empty() {
-        return Err(Error::Inconsistent(format!(
-            "missing shard{} {} of run {} ({} of {n} given)",
-            if missing.len() > 1 { "s" } else { "" },
-            missing.join(", "),
-            first.run_id,
-            shards.len()
-        )));
-    }
+    let listed: Vec<_> = shards.iter().map(|(m, d)| (m.shard, d.as_path())).collect();
+    let by_index = super::shard::check_complete(&listed, &format!(" of run {}", first.run_id))?;
     for (m, d) in &shards {
         m.check_self(&d.join(super::checkpoint::MANIFEST))?;
         if !m.complete || (m.completed.len() as u64) < m.batches {
@@ -139,8 +112,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, mode: DirMode) -> Result<Summary> {
             ));
         }
     }
-    let order: Vec<&(Manifest, PathBuf)> =
-        by_index.iter().map(|k| &shards[k.unwrap_or(0)]).collect();
+    let order: Vec<&(Manifest, PathBuf)> = by_index.iter().map(|&k| &shards[k]).collect();
     let (mut rows, mut poincare) = (Vec::new(), Vec::new());
     let mut shard_timing = Vec::new();
     let mut backends: Vec<String> = Vec::new();

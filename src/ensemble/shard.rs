@@ -243,6 +243,44 @@ pub fn detect_from_env(
     detect(flag, count, &|k: &str| std::env::var(k).ok())
 }
 
+/// Check that `shards` (each shard with its directory) hold every index of one shard count
+/// exactly once: a shard given twice, or any missing, is an error naming them; `of` follows
+/// the missing list in the message (e.g. ` of run ID`). Their counts must already agree.
+/// Returns the position in `shards` of shard `0, 1, ...` in index order.
+pub fn check_complete(shards: &[(Shard, &std::path::Path)], of: &str) -> Result<Vec<usize>> {
+    let Some((first, _)) = shards.first() else {
+        return Err(Error::Inconsistent("no shard directories given".into()));
+    };
+    let n = first.count;
+    let mut by_index: Vec<Option<usize>> = vec![None; n as usize];
+    for (k, (s, d)) in shards.iter().enumerate() {
+        let slot = &mut by_index[s.index as usize];
+        if let Some(prev) = *slot {
+            return Err(Error::Inconsistent(format!(
+                "shard {s} given twice: {} and {}",
+                shards[prev].1.display(),
+                d.display()
+            )));
+        }
+        *slot = Some(k);
+    }
+    let missing: Vec<String> = by_index
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(i, _)| format!("{i}/{n}"))
+        .collect();
+    if !missing.is_empty() {
+        return Err(Error::Inconsistent(format!(
+            "missing shard{} {}{of} ({} of {n} given)",
+            if missing.len() > 1 { "s" } else { "" },
+            missing.join(", "),
+            shards.len()
+        )));
+    }
+    Ok(by_index.into_iter().flatten().collect())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -654,34 +654,11 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<ScenarioResult
             )));
         }
     }
-    let n = count(first).count;
-    let mut by_index: Vec<Option<usize>> = vec![None; n as usize];
-    for (k, (s, d)) in shards.iter().enumerate() {
-        let slot = &mut by_index[count(s).index as usize];
-        if let Some(prev) = *slot {
-            return Err(Error::Inconsistent(format!(
-                "shard {} given twice: {} and {}",
-                count(s),
-                shards[prev].1.display(),
-                d.display()
-            )));
-        }
-        *slot = Some(k);
-    }
-    let missing: Vec<String> = by_index
+    let listed: Vec<_> = shards
         .iter()
-        .enumerate()
-        .filter(|(_, s)| s.is_none())
-        .map(|(i, _)| format!("{i}/{n}"))
+        .map(|(s, d)| (count(s), d.as_path()))
         .collect();
-    if !missing.is_empty() {
-        return Err(Error::Inconsistent(format!(
-            "missing shard{} {} ({} of {n} given)",
-            if missing.len() > 1 { "s" } else { "" },
-            missing.join(", "),
-            shards.len()
-        )));
-    }
+    let n = crate::ensemble::shard::check_complete(&listed, "")?.len();
     let spec = first.spec.clone();
     for (s, d) in &shards {
         if s.blocks_done < spec.blocks + 1 {
@@ -709,7 +686,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<ScenarioResult
     }
     let _lock = crate::report::outdir::OutputDir::for_files(out, force, &FILES)?;
     let identity = first.identity.clone();
-    let mut order: Vec<Option<EnsembleState>> = vec![None; n as usize];
+    let mut order: Vec<Option<EnsembleState>> = vec![None; n];
     for (s, _) in shards {
         let i = count(&s).index as usize;
         order[i] = Some(s);
