@@ -123,7 +123,11 @@ pub struct Classification {
     /// 0-1 test `K` on the Poincaré `x` sequence.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub zero_one_k: Option<f64>,
-    /// Frequency of the strongest spectral line of `x`, in units of `w_h`.
+    /// Frequency of the strongest spectral line of `x`, in units of `w_h`: for a periodic
+    /// orbit of period `n`, exactly `j / n` for its strongest harmonic `j` (from the series'
+    /// last `n` periods, [`spectrum::dominant_harmonic_ratio`]); otherwise the strongest line
+    /// of the Hann-windowed spectrum of the whole series, parabolically interpolated
+    /// ([`spectrum::dominant_frequency_ratio`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub dominant_frequency_ratio: Option<f64>,
     /// One line: the evidence for the verdict.
@@ -195,18 +199,6 @@ pub fn thresholds(problem: &EnsembleProblem) -> Thresholds {
     }
 }
 
-fn diverged(reason: String) -> Classification {
-    Classification {
-        regime: Regime::Diverged,
-        period: None,
-        lyapunov_per_period: None,
-        lyapunov_per_tau: None,
-        zero_one_k: None,
-        dominant_frequency_ratio: None,
-        reason,
-    }
-}
-
 /// When the classifier runs the 0-1 test (its costliest part: ~100 µs on a 500-point
 /// section, against a few µs for everything else but the spectrum).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -236,33 +228,181 @@ pub fn classify_with(
     problem: &EnsembleProblem,
     zero_one: ZeroOne,
 ) -> Classification {
+    verdict(solution, i, problem, zero_one).into_classification()
+}
+
+/// Which row of the table in the module documentation decided a [`Verdict`], with the numbers
+/// its reason quotes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Why {
+    DivergedBound(f64),
+    NonFinite,
+    TooShort(usize),
+    PeriodicButUnstable(u32),
+    Periodic(u32),
+    Chaotic(f64),
+    ChaosButRegularK,
+    Closing(poincare::NearestReturn, f64),
+    QuasiPeriodic(f64),
+    QuasiButChaoticK,
+    Attracting,
+    RegularKAlone,
+    ChaoticKAlone,
+    UndecidedKAlone,
+}
+
+/// The classifier's verdict on one trajectory before its one-line reason is written: the
+/// regime and the numbers of a [`Classification`]. The ensemble keeps only these (formatting a
+/// reason costs about as much as the rest of the verdict for a periodic orbit);
+/// [`Verdict::into_classification`] writes the reason.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    /// The regime.
+    pub regime: Regime,
+    /// Period in mesh periods when periodic.
+    pub period: Option<u32>,
+    /// Largest Lyapunov exponent.
+    pub lyapunov: Option<lyapunov::LyapunovEstimate>,
+    /// 0-1 test `K` on the Poincaré `x` sequence (when run).
+    pub zero_one_k: Option<f64>,
+    /// See [`Classification::dominant_frequency_ratio`].
+    pub dominant_frequency_ratio: Option<f64>,
+    why: Why,
+    /// Absolute Poincaré return tolerance.
+    tol: f64,
+    /// Lyapunov zero band, per period.
+    band: f64,
+    zero_one: ZeroOne,
+}
+
+impl Verdict {
+    /// The classification with its reason.
+    pub fn into_classification(self) -> Classification {
+        let reason = self.reason();
+        Classification {
+            regime: self.regime,
+            period: self.period,
+            lyapunov_per_period: self.lyapunov.map(|l| l.per_period),
+            lyapunov_per_tau: self.lyapunov.map(|l| l.per_tau),
+            zero_one_k: self.zero_one_k,
+            dominant_frequency_ratio: self.dominant_frequency_ratio,
+            reason,
+        }
+    }
+
+    /// One line: the evidence for the verdict.
+    pub fn reason(&self) -> String {
+        let (tol, band) = (self.tol, self.band);
+        let lam_txt = self
+            .lyapunov
+            .map(|l| {
+                format!(
+                    "lambda = {:+.4}/period (zero band +-{band:.4})",
+                    l.per_period
+                )
+            })
+            .unwrap_or_else(|| "no Lyapunov exponent".into());
+        let k_txt = match self.zero_one_k {
+            Some(k) => format!("0-1 K = {k:.3}"),
+            None if matches!(self.why, Why::Periodic(_) | Why::PeriodicButUnstable(_))
+                && self.zero_one == ZeroOne::WhenNeeded =>
+            {
+                "no 0-1 test (not needed: the section is periodic)".to_string()
+            }
+            None => format!("no 0-1 test (< {} points)", zero_one::MIN_SAMPLES),
+        };
+        let max_p = poincare::MAX_PERIOD;
+        match self.why {
+            Why::DivergedBound(bound) => {
+                format!("|x| or |v| exceeded the divergence bound {bound} (or became non-finite)")
+            }
+            Why::NonFinite => "non-finite values in the recorded points or series".into(),
+            Why::TooShort(n) => {
+                format!("run too short: {n} Poincaré points (need >= {MIN_POINTS}); {lam_txt}")
+            }
+            Why::PeriodicButUnstable(n) => format!(
+                "evidence disagrees: section repeats with period {n} (tol {tol:.1e}) but {lam_txt}"
+            ),
+            Why::Periodic(n) => {
+                format!("section repeats every {n} period(s) to {tol:.1e}; {lam_txt}; {k_txt}")
+            }
+            Why::Chaotic(extent) => {
+                format!("no period <= {max_p}; {lam_txt} > 0; {k_txt}; section spread {extent:.3}")
+            }
+            Why::ChaosButRegularK => {
+                format!("evidence disagrees: {lam_txt} > 0 but {k_txt} (regular)")
+            }
+            Why::Closing(r, extent) => format!(
+                "run too short: the section nearly closes with period {} (returns \
+                 {:.1e} -> {:.1e} over the record, section spread {extent:.2e}, \
+                 tolerance {tol:.1e}): a periodic orbit still converging next to a \
+                 bifurcation, or a torus too thin to tell; {lam_txt}",
+                r.period, r.early, r.late
+            ),
+            Why::QuasiPeriodic(extent) => {
+                format!("no period <= {max_p}; {lam_txt} ~ 0; {k_txt}; section spread {extent:.3}")
+            }
+            Why::QuasiButChaoticK => {
+                format!("evidence disagrees: {lam_txt} ~ 0 but {k_txt} (chaotic)")
+            }
+            Why::Attracting => format!(
+                "run too short: {lam_txt} < 0 (attracting) but the section does not repeat \
+                 within {max_p} periods to {tol:.1e} (still converging, or period > {max_p})"
+            ),
+            Why::RegularKAlone => format!("no period; {k_txt} (regular, no Lyapunov exponent)"),
+            Why::ChaoticKAlone => format!("no period; {k_txt} (chaotic, no Lyapunov exponent)"),
+            Why::UndecidedKAlone => {
+                format!("no period and {k_txt}: not decisive without an exponent")
+            }
+        }
+    }
+}
+
+/// The verdict of [`classify_with`] on trajectory `i`, without writing its reason.
+pub fn verdict(
+    solution: &EnsembleSolution,
+    i: usize,
+    problem: &EnsembleProblem,
+    zero_one: ZeroOne,
+) -> Verdict {
+    let mut v = Verdict {
+        regime: Regime::Diverged,
+        period: None,
+        lyapunov: None,
+        zero_one_k: None,
+        dominant_frequency_ratio: None,
+        why: Why::DivergedBound(problem.settings.divergence_bound),
+        tol: 0.0,
+        band: f64::INFINITY,
+        zero_one,
+    };
     if solution.status[i] == TrajectoryStatus::Diverged {
-        return diverged(format!(
-            "|x| or |v| exceeded the divergence bound {} (or became non-finite)",
-            problem.settings.divergence_bound
-        ));
+        return v;
     }
     // The section of the whole state (any dimension; `[x, v]` for the 1-DOF models).
-    let points: Vec<&[f64]> = solution.section_of(i).collect();
     let series = if solution.series_len > 0 {
         solution.series_of(i)
     } else {
         &[][..]
     };
-    if points.iter().flat_map(|p| p.iter()).any(|v| !v.is_finite())
-        || series.iter().any(|v| !v.is_finite())
-    {
-        return diverged("non-finite values in the recorded points or series".into());
+    if !super::all_finite(solution.section_values_of(i)) || !super::all_finite(series) {
+        v.why = Why::NonFinite;
+        return v;
     }
+    let points: Vec<&[f64]> = solution.section_of(i).collect();
     let lyap = lyapunov::estimate(solution, i, problem);
-    let ssp = problem.settings.series_samples_per_period;
-    let dominant = if !series.is_empty() && ssp > 0 {
-        spectrum::dominant_frequency_ratio(series, ssp)
-    } else {
-        None
-    };
     let tol = poincare::return_tolerance(&points, problem.settings.precision);
     let period = poincare::detect_period(&points, tol);
+    let ssp = problem.settings.series_samples_per_period;
+    let dominant = match period {
+        // A periodic section: the strongest harmonic of the orbit's last period, exactly.
+        Some(n) if ssp > 0 && series.len() >= n as usize * ssp as usize => {
+            let len = n as usize * ssp as usize;
+            spectrum::dominant_harmonic_ratio(&series[series.len() - len..], ssp, n)
+        }
+        _ if !series.is_empty() && ssp > 0 => spectrum::dominant_frequency_ratio(series, ssp),
+        _ => None,
+    };
     let k = if period.is_none() || zero_one == ZeroOne::Always {
         zero_one::zero_one_k(&poincare::xs(&points), tol)
     } else {
@@ -271,113 +411,66 @@ pub fn classify_with(
     let band = lyap
         .map(|l| lyapunov::zero_tolerance_per_period(l.periods))
         .unwrap_or(f64::INFINITY);
-
-    let mut c = Classification {
+    v = Verdict {
         regime: Regime::Unresolved,
         period: None,
-        lyapunov_per_period: lyap.map(|l| l.per_period),
-        lyapunov_per_tau: lyap.map(|l| l.per_tau),
+        lyapunov: lyap,
         zero_one_k: k,
         dominant_frequency_ratio: dominant,
-        reason: String::new(),
+        why: Why::TooShort(points.len()),
+        tol,
+        band,
+        zero_one,
     };
-    let lam_txt = lyap
-        .map(|l| {
-            format!(
-                "lambda = {:+.4}/period (zero band +-{band:.4})",
-                l.per_period
-            )
-        })
-        .unwrap_or_else(|| "no Lyapunov exponent".into());
-    let k_txt = match k {
-        Some(k) => format!("0-1 K = {k:.3}"),
-        None if period.is_some() && zero_one == ZeroOne::WhenNeeded => {
-            "no 0-1 test (not needed: the section is periodic)".to_string()
-        }
-        None => format!("no 0-1 test (< {} points)", zero_one::MIN_SAMPLES),
-    };
-
     if points.len() < MIN_POINTS {
-        c.reason = format!(
-            "run too short: {} Poincaré points (need >= {MIN_POINTS}); {lam_txt}",
-            points.len()
-        );
-        return c;
+        return v;
     }
-    let extent = poincare::extent(&points);
-    let state_scale = points
-        .iter()
-        .map(|p| p.iter().map(|v| v.abs()).fold(0.0, f64::max))
-        .fold(1.0_f64, f64::max);
-    match (period, lyap) {
+    let extent = || poincare::extent(&points);
+    let (regime, why) = match (period, lyap) {
         (Some(n), Some(l)) if l.per_period > band => {
-            c.reason = format!(
-                "evidence disagrees: section repeats with period {n} (tol {tol:.1e}) but {lam_txt}"
-            );
+            (Regime::Unresolved, Why::PeriodicButUnstable(n))
         }
-        (Some(n), _) => {
-            c.regime = Regime::Periodic;
-            c.period = Some(n);
-            c.reason =
-                format!("section repeats every {n} period(s) to {tol:.1e}; {lam_txt}; {k_txt}");
-        }
+        (Some(n), _) => (Regime::Periodic, Why::Periodic(n)),
         (None, Some(l)) => {
             let chaos_k = k.map(|k| k > ZERO_ONE_SPLIT);
             if l.per_period > band {
                 if chaos_k != Some(false) {
-                    c.regime = Regime::Chaotic;
-                    c.reason = format!(
-                        "no period <= {}; {lam_txt} > 0; {k_txt}; section spread {extent:.3}",
-                        poincare::MAX_PERIOD
-                    );
+                    (Regime::Chaotic, Why::Chaotic(extent()))
                 } else {
-                    c.reason = format!("evidence disagrees: {lam_txt} > 0 but {k_txt} (regular)");
+                    (Regime::Unresolved, Why::ChaosButRegularK)
                 }
             } else if l.per_period >= -band {
+                let extent = extent();
+                let state_scale = points
+                    .iter()
+                    .map(|p| p.iter().map(|v| v.abs()).fold(0.0, f64::max))
+                    .fold(1.0_f64, f64::max);
                 let closing = poincare::first_return(&points, |r| {
                     r.late < CONVERGING_RATIO * r.early
                         || r.late <= NEAR_CLOSURE * extent
                         || r.late <= NEAR_CLOSURE_STATE * state_scale
                 });
                 if let Some(r) = closing {
-                    c.reason = format!(
-                        "run too short: the section nearly closes with period {} (returns \
-                         {:.1e} -> {:.1e} over the record, section spread {extent:.2e}, \
-                         tolerance {tol:.1e}): a periodic orbit still converging next to a \
-                         bifurcation, or a torus too thin to tell; {lam_txt}",
-                        r.period, r.early, r.late
-                    );
+                    (Regime::Unresolved, Why::Closing(r, extent))
                 } else if chaos_k != Some(true) {
-                    c.regime = Regime::QuasiPeriodic;
-                    c.reason = format!(
-                        "no period <= {}; {lam_txt} ~ 0; {k_txt}; section spread {extent:.3}",
-                        poincare::MAX_PERIOD
-                    );
+                    (Regime::QuasiPeriodic, Why::QuasiPeriodic(extent))
                 } else {
-                    c.reason = format!("evidence disagrees: {lam_txt} ~ 0 but {k_txt} (chaotic)");
+                    (Regime::Unresolved, Why::QuasiButChaoticK)
                 }
             } else {
-                c.reason = format!(
-                    "run too short: {lam_txt} < 0 (attracting) but the section does not repeat \
-                     within {} periods to {tol:.1e} (still converging, or period > {})",
-                    poincare::MAX_PERIOD,
-                    poincare::MAX_PERIOD
-                );
+                (Regime::Unresolved, Why::Attracting)
             }
         }
         (None, None) => match k {
-            Some(kv) if kv < ZERO_ONE_REGULAR_ALONE => {
-                c.regime = Regime::QuasiPeriodic;
-                c.reason = format!("no period; {k_txt} (regular, no Lyapunov exponent)");
-            }
-            Some(kv) if kv > ZERO_ONE_CHAOTIC_ALONE => {
-                c.regime = Regime::Chaotic;
-                c.reason = format!("no period; {k_txt} (chaotic, no Lyapunov exponent)");
-            }
-            _ => {
-                c.reason = format!("no period and {k_txt}: not decisive without an exponent");
-            }
+            Some(kv) if kv < ZERO_ONE_REGULAR_ALONE => (Regime::QuasiPeriodic, Why::RegularKAlone),
+            Some(kv) if kv > ZERO_ONE_CHAOTIC_ALONE => (Regime::Chaotic, Why::ChaoticKAlone),
+            _ => (Regime::Unresolved, Why::UndecidedKAlone),
         },
+    };
+    v.regime = regime;
+    v.why = why;
+    if regime == Regime::Periodic {
+        v.period = period;
     }
-    c
+    v
 }

@@ -20,7 +20,8 @@ pub mod spectrum;
 pub mod zero_one;
 
 pub use classify::{
-    classify, classify_with, thresholds, Classification, Regime, Thresholds, ZeroOne,
+    classify, classify_with, thresholds, verdict, Classification, Regime, Thresholds, Verdict,
+    ZeroOne,
 };
 pub use floquet::{floquet_multipliers, FloquetResult};
 pub use lyapunov::LyapunovEstimate;
@@ -29,6 +30,21 @@ pub use spectrum::{Peak, Spectrum};
 use crate::backend::{EnsembleSolution, TrajectoryStatus};
 use crate::dynamics::EnsembleProblem;
 use serde::Serialize;
+
+/// Whether every value is finite. Branch-free within chunks of 16 (the classifier checks a
+/// 4096-sample series per trajectory; an early exit per element made that a chain of
+/// unpredictable branches), exiting early between chunks.
+pub fn all_finite(v: &[f64]) -> bool {
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    let bad = |x: &f64| (x.to_bits() & EXP == EXP) as u64;
+    let chunks = v.chunks_exact(16);
+    if chunks.remainder().iter().any(|x| bad(x) != 0) {
+        return false;
+    }
+    chunks
+        .into_iter()
+        .all(|c| c.iter().fold(0, |a, x| a | bad(x)) == 0)
+}
 
 /// Everything known about one trajectory: the classification plus the data behind it
 /// (Poincaré points, spectrum and its peaks, Floquet multipliers of a periodic orbit).

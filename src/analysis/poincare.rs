@@ -41,9 +41,15 @@ pub fn extent<P: AsRef<[f64]>>(points: &[P]) -> f64 {
     let mut lo = vec![f64::INFINITY; n];
     let mut hi = vec![f64::NEG_INFINITY; n];
     for p in points {
-        for (c, v) in p.as_ref().iter().enumerate().take(n) {
-            lo[c] = lo[c].min(*v);
-            hi[c] = hi[c].max(*v);
+        for ((v, l), h) in p.as_ref().iter().zip(&mut lo).zip(&mut hi) {
+            // Comparisons rather than `f64::min`/`max` (NaN-aware, three times the latency
+            // in this dependent chain); the classifier has already rejected non-finite points.
+            if *v < *l {
+                *l = *v;
+            }
+            if *v > *h {
+                *h = *v;
+            }
         }
     }
     lo.iter()

@@ -39,14 +39,18 @@ pub struct Peak {
     pub amplitude: f64,
 }
 
+/// `cos` and `sin` of the real-FFT post-processing twiddles of one length.
+type Twiddles = Rc<(Vec<f64>, Vec<f64>)>;
+
 struct Cache {
     planner: FftPlanner<f64>,
     /// The Hann window of each length and the sum of its weights.
     windows: HashMap<usize, Rc<(Vec<f64>, f64)>>,
-    /// `e^{-2 pi i k / n}` for `k = 0..=n/2`, per even `n` (the real-FFT post-processing).
-    twiddles: HashMap<usize, Rc<Vec<Complex<f64>>>>,
+    /// `cos` and `sin` of `-2 pi k / n` for `k = 0..=n/4`, per even `n` (the real-FFT
+    /// post-processing).
+    twiddles: HashMap<usize, Twiddles>,
     buffer: Vec<Complex<f64>>,
-    bins: Vec<Complex<f64>>,
+    power: Vec<f64>,
     scratch: Vec<Complex<f64>>,
 }
 
@@ -56,7 +60,7 @@ thread_local! {
         windows: HashMap::new(),
         twiddles: HashMap::new(),
         buffer: Vec::new(),
-        bins: Vec::new(),
+        power: Vec::new(),
         scratch: Vec::new(),
     });
 }
@@ -68,9 +72,24 @@ pub fn hann(n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Run `f` on the one-sided amplitudes of `series` (length `N/2 + 1`) without allocating
-/// beyond the per-thread cache. Empty or constant series give all-zero amplitudes.
-fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R) -> R {
+/// Sum with eight independent accumulators (a serial sum of a 4096-sample series is a chain of
+/// 4096 dependent additions; this one pipelines).
+fn sum8(v: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 8];
+    let chunks = v.chunks_exact(8);
+    let rest: f64 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for l in 0..8 {
+            acc[l] += c[l];
+        }
+    }
+    ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7])) + rest
+}
+
+/// Run `f` on the one-sided power spectrum `|X_k|^2` of the windowed, mean-removed `series`
+/// (`k = 0..=N/2`) and the amplitude scale `2 / sum(w)`, without allocating beyond the
+/// per-thread cache. Empty or constant series give all-zero power.
+fn with_power<R>(series: &[f64], f: impl FnOnce(&[f64], f64) -> R) -> R {
     CACHE.with(|cell| {
         let mut cache = cell.borrow_mut();
         let n = series.len();
@@ -84,36 +103,35 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
                 Rc::new((w, sum))
             })
             .clone();
-        let mean = if n > 0 {
-            series.iter().sum::<f64>() / n as f64
-        } else {
-            0.0
-        };
-        let value = |j: usize| (series[j] - mean) * window.0[j];
-        cache.bins.clear();
+        let w = &window.0;
+        let mean = if n > 0 { sum8(series) / n as f64 } else { 0.0 };
+        cache.power.clear();
         if n >= 4 && n % 2 == 0 {
-            // Real input of even length: one complex FFT of length n/2 on
-            // z_k = x_{2k} + i x_{2k+1}, then X_k = E_k + e^{-2 pi i k/n} O_k with
-            // E_k = (Z_k + conj Z_{m-k}) / 2 and O_k = (Z_k - conj Z_{m-k}) / (2i), m = n/2.
+            // Real input of even length: one complex FFT of length m = n/2 on
+            // z_k = x_{2k} + i x_{2k+1}, then X_k = E_k + t_k O_k with
+            // E_k = (Z_k + conj Z_{m-k}) / 2, O_k = (Z_k - conj Z_{m-k}) / (2i) and
+            // t_k = e^{-2 pi i k/n}. The mirror bin needs no second split:
+            // E_{m-k} = conj E_k, O_{m-k} = conj O_k and t_{m-k} = -conj t_k, so
+            // X_{m-k} = conj(E_k - t_k O_k).
             let m = n / 2;
             let tw = cache
                 .twiddles
                 .entry(n)
                 .or_insert_with(|| {
-                    Rc::new(
-                        (0..=m)
-                            .map(|k| {
-                                let a = -std::f64::consts::TAU * k as f64 / n as f64;
-                                Complex::new(a.cos(), a.sin())
-                            })
-                            .collect(),
-                    )
+                    let a = |k: usize| -std::f64::consts::TAU * k as f64 / n as f64;
+                    Rc::new((
+                        (0..=m / 2).map(|k| a(k).cos()).collect(),
+                        (0..=m / 2).map(|k| a(k).sin()).collect(),
+                    ))
                 })
                 .clone();
             cache.buffer.clear();
-            cache
-                .buffer
-                .extend((0..m).map(|k| Complex::new(value(2 * k), value(2 * k + 1))));
+            cache.buffer.extend(
+                series
+                    .chunks_exact(2)
+                    .zip(w.chunks_exact(2))
+                    .map(|(x, w)| Complex::new((x[0] - mean) * w[0], (x[1] - mean) * w[1])),
+            );
             let fft = cache.planner.plan_fft_forward(m);
             let need = fft.get_inplace_scratch_len();
             if cache.scratch.len() < need {
@@ -121,23 +139,47 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
             }
             fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
             let z = &cache.buffer;
-            // Bins 0 and m read z_0 twice (indices mod m); the loop between needs no modulo
-            // (an integer division per bin cost more than the FFT).
-            let split = |zk: Complex<f64>, zc: Complex<f64>, t: Complex<f64>| {
-                let e = (zk + zc) * 0.5;
-                let o = (zk - zc) * Complex::new(0.0, -0.5);
-                e + t * o
-            };
-            cache.bins.push(split(z[0], z[0].conj(), tw[0]));
-            for k in 1..m {
-                cache.bins.push(split(z[k], z[m - k].conj(), tw[k]));
+            let power = &mut cache.power;
+            power.resize(m + 1, 0.0);
+            // k = 0 and m: E_0 = Re Z_0, O_0 = Im Z_0, t_0 = 1, t_m = -1.
+            power[0] = (z[0].re + z[0].im) * (z[0].re + z[0].im);
+            power[m] = (z[0].re - z[0].im) * (z[0].re - z[0].im);
+            let (tc, ts) = (&tw.0, &tw.1);
+            // Bin k from (Z_k, Z_{m-k}, t_k): |E + t O|^2 and its mirror |E - t O|^2.
+            #[inline(always)]
+            fn split(a: Complex<f64>, b: Complex<f64>, c: f64, s: f64) -> (f64, f64) {
+                // E = (a + conj b) / 2, O = (a - conj b) / (2i).
+                let (er, ei) = (0.5 * (a.re + b.re), 0.5 * (a.im - b.im));
+                let (or, oi) = (0.5 * (a.im + b.im), -0.5 * (a.re - b.re));
+                let (pr, pi) = (c * or - s * oi, c * oi + s * or);
+                let (xr, xi) = (er + pr, ei + pi);
+                let (yr, yi) = (er - pr, ei - pi);
+                (xr * xr + xi * xi, yr * yr + yi * yi)
             }
-            cache.bins.push(split(z[0], z[0].conj(), tw[m]));
+            // Pairs (k, m - k) for k = 1..h, walked without index arithmetic so the loop
+            // has no bounds checks: the lower half forward, the upper half backward.
+            let h = m.div_ceil(2);
+            let (head, tail) = power.split_at_mut(m - h + 1);
+            let pairs = z[1..h]
+                .iter()
+                .zip(z[m - h + 1..m].iter().rev())
+                .zip(tc[1..h].iter().zip(&ts[1..h]));
+            let outs = head[1..h].iter_mut().zip(tail[..h - 1].iter_mut().rev());
+            for (((a, b), (c, s)), (lo, hi)) in pairs.zip(outs) {
+                (*lo, *hi) = split(*a, *b, *c, *s);
+            }
+            if m % 2 == 0 {
+                // The middle bin is its own mirror.
+                power[m / 2] = split(z[m / 2], z[m / 2], tc[m / 2], ts[m / 2]).0;
+            }
         } else if n > 0 {
             cache.buffer.clear();
-            cache
-                .buffer
-                .extend((0..n).map(|j| Complex::new(value(j), 0.0)));
+            cache.buffer.extend(
+                series
+                    .iter()
+                    .zip(w)
+                    .map(|(x, w)| Complex::new((x - mean) * w, 0.0)),
+            );
             let fft = cache.planner.plan_fft_forward(n);
             let need = fft.get_inplace_scratch_len();
             if cache.scratch.len() < need {
@@ -145,12 +187,13 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
             }
             fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
             let half = n / 2 + 1;
-            let (buf, bins) = (&cache.buffer, &mut cache.bins);
-            bins.extend_from_slice(&buf[..half]);
+            cache
+                .power
+                .extend(cache.buffer[..half].iter().map(|c| c.norm_sqr()));
         }
         let wsum = window.1;
         let scale = if wsum > 0.0 { 2.0 / wsum } else { 0.0 };
-        f(&cache.bins, scale)
+        f(&cache.power, scale)
     })
 }
 
@@ -158,14 +201,14 @@ fn with_amplitudes<R>(series: &[f64], f: impl FnOnce(&[Complex<f64>], f64) -> R)
 pub fn spectrum(series: &[f64], samples_per_period: u32) -> Spectrum {
     let n = series.len();
     let periods = n as f64 / samples_per_period.max(1) as f64;
-    with_amplitudes(series, |bins, scale| {
-        let amplitude: Vec<f64> = bins
+    with_power(series, |power, scale| {
+        let amplitude: Vec<f64> = power
             .iter()
             .enumerate()
-            .map(|(k, c)| {
+            .map(|(k, q)| {
                 // DC and Nyquist bins have no mirror image: half the one-sided factor.
                 let edge = k == 0 || (n % 2 == 0 && k == n / 2);
-                let a = c.norm() * scale * if edge { 0.5 } else { 1.0 };
+                let a = q.sqrt() * scale * if edge { 0.5 } else { 1.0 };
                 if a.is_finite() {
                     a
                 } else {
@@ -181,44 +224,119 @@ pub fn spectrum(series: &[f64], samples_per_period: u32) -> Spectrum {
     })
 }
 
+/// The largest of `v` (NaNs ignored; `-inf` when empty or all NaN), with eight independent
+/// running maxima so that the scan pipelines.
+fn max8(v: &[f64]) -> f64 {
+    let mut acc = [f64::NEG_INFINITY; 8];
+    let chunks = v.chunks_exact(8);
+    let mut top = f64::NEG_INFINITY;
+    for &q in chunks.remainder() {
+        if q > top {
+            top = q;
+        }
+    }
+    for c in chunks {
+        for l in 0..8 {
+            if c[l] > acc[l] {
+                acc[l] = c[l];
+            }
+        }
+    }
+    acc.iter().fold(top, |m, &q| if q > m { q } else { m })
+}
+
+/// The index of the last element of `v` equal to `x`: chunks of 8 compared at once from the
+/// end (a line near the mesh frequency sits in the lowest eighth of the bins, so a scan from
+/// the end element by element walked most of the spectrum).
+fn last_index_of(v: &[f64], x: f64) -> Option<usize> {
+    let full = v.len() / 8 * 8;
+    if let Some(j) = v[full..].iter().rposition(|&q| q == x) {
+        return Some(full + j);
+    }
+    let c = v[..full]
+        .chunks_exact(8)
+        .rposition(|c| c.iter().fold(false, |a, &q| a | (q == x)))?;
+    let j = v[8 * c..8 * c + 8].iter().rposition(|&q| q == x)?;
+    Some(8 * c + j)
+}
+
 /// Frequency (units of `w_h`) of the strongest line of `series`, without keeping the spectrum:
 /// the cheap path the classifier uses. `None` for an empty or constant series.
 pub fn dominant_frequency_ratio(series: &[f64], samples_per_period: u32) -> Option<f64> {
     let periods = series.len() as f64 / samples_per_period.max(1) as f64;
-    with_amplitudes(series, |bins, _| {
-        // The strongest bin by |X|^2 (the same order as |X|, without a `hypot` per bin, which
-        // cost more than the FFT); magnitudes only where the interpolation reads them.
-        if bins.len() < 2 {
+    with_power(series, |power, _| {
+        // The strongest bin after DC by |X|^2 (the same order as |X|; the last of equals, as
+        // `Spectrum::dominant`), magnitudes only where the interpolation reads them.
+        if power.len() < 2 {
             return None;
         }
-        // One pass: the strongest bin after DC (the last of equals, as `max_by`) and the
-        // largest of all.
-        let (mut k, mut best) = (1, bins[1].norm_sqr());
-        let mut max_all = bins[0].norm_sqr().max(best);
-        for (j, c) in bins.iter().enumerate().skip(2) {
-            let q = c.norm_sqr();
-            if q >= best {
-                (k, best) = (j, q);
-            }
-            max_all = max_all.max(q);
-        }
+        let best = max8(&power[1..]);
         if !best.is_finite() {
             return None;
         }
-        let max_all = max_all.sqrt();
-        let lo = k.saturating_sub(1);
-        let hi = (k + 2).min(bins.len());
-        let mags: Vec<f64> = bins[lo..hi].iter().map(|c| c.norm_sqr().sqrt()).collect();
-        let m = mags[k - lo];
+        let k = 1 + last_index_of(&power[1..], best)?;
+        let max_all = power[0].max(best).sqrt();
+        let lo = k - 1;
+        let hi = (k + 2).min(power.len());
+        let mags: Vec<f64> = power[lo..hi].iter().map(|q| q.sqrt()).collect();
+        let m = mags[1];
         if !(m > max_all * 1e-12 && m > 1e-300) {
             return None;
         }
-        let delta = if lo + 1 == k && hi == k + 2 {
+        let delta = if hi == k + 2 {
             parabolic_offset(&mags, 1)
         } else {
             0.0
         };
         Some((k as f64 + delta) / periods)
+    })
+}
+
+/// Frequency (units of `w_h`) of the strongest harmonic of a periodic motion from one of its
+/// periods: `one_period` holds `samples_per_period * period` samples covering exactly `period`
+/// mesh periods, and the result is `j / period` for the harmonic `j >= 1` with the largest
+/// `|X_j|` of their plain DFT (the last of equals, as [`dominant_frequency_ratio`]). For a
+/// periodic orbit this is exact, where the windowed spectrum of a long record estimates it
+/// (its parabolic interpolation is off by up to a few thousandths of `w_h` when the period does
+/// not divide the record) at about a hundred times the cost. `None` when `one_period` does not
+/// have that length, or its harmonics are nil (a constant motion).
+pub fn dominant_harmonic_ratio(
+    one_period: &[f64],
+    samples_per_period: u32,
+    period: u32,
+) -> Option<f64> {
+    let n = one_period.len();
+    if period == 0 || n < 2 || n != samples_per_period as usize * period as usize {
+        return None;
+    }
+    CACHE.with(|cell| {
+        let mut cache = cell.borrow_mut();
+        let cache = &mut *cache;
+        let mean = sum8(one_period) / n as f64;
+        cache.buffer.clear();
+        cache
+            .buffer
+            .extend(one_period.iter().map(|x| Complex::new(x - mean, 0.0)));
+        let fft = cache.planner.plan_fft_forward(n);
+        let need = fft.get_inplace_scratch_len();
+        if cache.scratch.len() < need {
+            cache.scratch.resize(need, Complex::new(0.0, 0.0));
+        }
+        fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
+        let power = &mut cache.power;
+        power.clear();
+        power.extend(cache.buffer[..n / 2 + 1].iter().map(|c| c.norm_sqr()));
+        let best = max8(&power[1..]);
+        if !best.is_finite() {
+            return None;
+        }
+        let j = 1 + last_index_of(&power[1..], best)?;
+        // The same floor as the windowed path: a line above 1e-12 of the largest, DC included.
+        let m = best.sqrt();
+        if !(m > power[0].max(best).sqrt() * 1e-12 && m > 1e-300) {
+            return None;
+        }
+        Some(j as f64 / period as f64)
     })
 }
 
@@ -329,30 +447,68 @@ impl Spectrum {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::TAU;
 
     #[test]
     fn real_fft_path_equals_the_complex_fft() {
-        // Even lengths go through the half-length real-input path; compare every bin with a
-        // direct complex FFT of the same windowed signal (odd length 4095 + one sample is
-        // not needed: the direct path is what odd lengths use).
-        let x: Vec<f64> = (0..1000)
-            .map(|j| ((j * j) as f64 * 0.001).sin() + 0.3 * (j as f64 * 0.7).cos())
+        // Even lengths go through the half-length real-input path (with the mirror-bin
+        // shortcut); compare every bin's magnitude with a direct complex FFT of the same
+        // windowed signal, for a length whose half is even (1000) and odd (998).
+        for n in [1000, 998, 4096] {
+            let x: Vec<f64> = (0..n)
+                .map(|j| ((j * j) as f64 * 0.001).sin() + 0.3 * (j as f64 * 0.7).cos())
+                .collect();
+            let mean = x.iter().sum::<f64>() / n as f64;
+            let w = hann(n);
+            let mut buf: Vec<Complex<f64>> = x
+                .iter()
+                .zip(&w)
+                .map(|(v, w)| Complex::new((v - mean) * w, 0.0))
+                .collect();
+            FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+            with_power(&x, |power, _| {
+                assert_eq!(power.len(), n / 2 + 1);
+                for (k, q) in power.iter().enumerate() {
+                    let d = (q.sqrt() - buf[k].norm()).abs();
+                    assert!(
+                        d < 1e-10,
+                        "n {n} bin {k}: |X| {} vs {}",
+                        q.sqrt(),
+                        buf[k].norm()
+                    );
+                }
+            });
+        }
+    }
+
+    #[test]
+    fn dominant_harmonic_of_one_period_is_exact() {
+        // A period-3 motion (16 samples per mesh period): the third harmonic of the orbit
+        // (1 w_h, the mesh frequency) is the strongest, then the first (w_h / 3).
+        let ssp = 16;
+        let x: Vec<f64> = (0..ssp * 3)
+            .map(|j| {
+                let t = j as f64 / (ssp * 3) as f64;
+                0.4 + 0.2 * (TAU * t).sin() + 0.5 * (TAU * 3.0 * t + 0.3).cos()
+            })
             .collect();
-        let n = x.len();
-        let mean = x.iter().sum::<f64>() / n as f64;
-        let w = hann(n);
-        let mut buf: Vec<Complex<f64>> = x
-            .iter()
-            .zip(&w)
-            .map(|(v, w)| Complex::new((v - mean) * w, 0.0))
+        assert_eq!(dominant_harmonic_ratio(&x, ssp as u32, 3), Some(1.0));
+        let y: Vec<f64> = x.iter().map(|v| 2.0 * v - 0.8).collect();
+        let w: Vec<f64> = (0..ssp * 3)
+            .map(|j| (TAU * j as f64 / (ssp * 3) as f64).cos())
             .collect();
-        FftPlanner::new().plan_fft_forward(n).process(&mut buf);
-        with_amplitudes(&x, |bins, _| {
-            assert_eq!(bins.len(), n / 2 + 1);
-            for (k, b) in bins.iter().enumerate() {
-                assert!((b - buf[k]).norm() < 1e-10, "bin {k}: {b} vs {}", buf[k]);
-            }
-        });
+        assert_eq!(dominant_harmonic_ratio(&w, ssp as u32, 3), Some(1.0 / 3.0));
+        assert_eq!(dominant_harmonic_ratio(&y, ssp as u32, 3), Some(1.0));
+        // The windowed estimate of the same periodic motion over 256 periods (3 does not
+        // divide 256) agrees to its resolution only.
+        let long: Vec<f64> = (0..ssp * 256)
+            .map(|j| (TAU * j as f64 / (ssp * 3) as f64).cos())
+            .collect();
+        let f = dominant_frequency_ratio(&long, ssp as u32).unwrap();
+        assert!((f - 1.0 / 3.0).abs() < 2e-3 && f != 1.0 / 3.0, "{f}");
+        // Wrong length, a constant.
+        assert_eq!(dominant_harmonic_ratio(&w[1..], ssp as u32, 3), None);
+        assert_eq!(dominant_harmonic_ratio(&[0.7; 48], ssp as u32, 3), None);
     }
 
     #[test]

@@ -132,8 +132,6 @@ pub fn zero_one_k_with(phi: &[f64], c_values: usize, max_lags: usize) -> Option<
     let centred: Vec<f64> = phi.iter().map(|v| (v - mean) / sd).collect();
     let n_cut = n / 10;
     let span = n - n_cut;
-    let mut p = vec![0.0; n];
-    let mut q = vec![0.0; n];
     let lags: Vec<usize> = if n_cut <= max_lags {
         (1..=n_cut).collect()
     } else {
@@ -145,33 +143,52 @@ pub fn zero_one_k_with(phi: &[f64], c_values: usize, max_lags: usize) -> Option<
     let mut ks: Vec<f64> = Vec::with_capacity(c_values);
     // Golden-ratio sequence on (pi/5, 4pi/5).
     let golden = 0.5 * (5f64.sqrt() - 1.0);
-    for ci in 0..c_values {
+    let c_of = |ci: usize| {
         let frac = (0.5 + ci as f64 * golden).fract();
-        let c = std::f64::consts::PI * (0.2 + 0.6 * frac);
-        let (s1, c1) = c.sin_cos();
+        std::f64::consts::PI * (0.2 + 0.6 * frac)
+    };
+    // The sums for LANES values of c at a time: each lane's arithmetic is exactly that of one
+    // c alone, but the lanes' recurrences are independent, so they overlap in the pipeline
+    // (one c alone is a chain of dependent rotations, latency-bound).
+    const LANES: usize = 4;
+    let mut p = vec![vec![0.0; n]; LANES];
+    let mut q = vec![vec![0.0; n]; LANES];
+    for first in (0..c_values).step_by(LANES) {
+        let used = LANES.min(c_values - first);
+        // Unused lanes repeat the last c (computed, not read).
+        let c: [f64; LANES] = std::array::from_fn(|l| c_of(first + l.min(used - 1)));
+        let step: [(f64, f64); LANES] = std::array::from_fn(|l| c[l].sin_cos());
         // z_j = sum_{m<=j} phi_m e^{i m c}; rotation by recurrence, re-seeded every 64 steps
         // from sin_cos to keep the phase error at round-off.
-        let (mut cr, mut sr) = (1.0_f64, 0.0_f64);
-        let (mut pa, mut qa) = (0.0, 0.0);
+        let (mut cr, mut sr) = ([1.0_f64; LANES], [0.0_f64; LANES]);
+        let (mut pa, mut qa) = ([0.0_f64; LANES], [0.0_f64; LANES]);
         for j in 0..n {
             if j % 64 == 0 {
-                let (s, co) = (c * j as f64).sin_cos();
-                cr = co;
-                sr = s;
+                for l in 0..LANES {
+                    let (s, co) = (c[l] * j as f64).sin_cos();
+                    cr[l] = co;
+                    sr[l] = s;
+                }
             }
-            pa += centred[j] * cr;
-            qa += centred[j] * sr;
-            p[j] = pa;
-            q[j] = qa;
-            let ncr = cr * c1 - sr * s1;
-            sr = sr * c1 + cr * s1;
-            cr = ncr;
+            let phi_j = centred[j];
+            for l in 0..LANES {
+                pa[l] += phi_j * cr[l];
+                qa[l] += phi_j * sr[l];
+                p[l][j] = pa[l];
+                q[l][j] = qa[l];
+                let (s1, c1) = step[l];
+                let ncr = cr[l] * c1 - sr[l] * s1;
+                sr[l] = sr[l] * c1 + cr[l] * s1;
+                cr[l] = ncr;
+            }
         }
-        for (&lag, m) in lags.iter().zip(msd.iter_mut()) {
-            *m = mean_square_step(&p[..span + lag], &q[..span + lag], lag) / span as f64;
-        }
-        if let Some(k) = correlation(&lags, &msd) {
-            ks.push(k);
+        for l in 0..used {
+            for (&lag, m) in lags.iter().zip(msd.iter_mut()) {
+                *m = mean_square_step(&p[l][..span + lag], &q[l][..span + lag], lag) / span as f64;
+            }
+            if let Some(k) = correlation(&lags, &msd) {
+                ks.push(k);
+            }
         }
     }
     if ks.is_empty() {
@@ -188,18 +205,28 @@ pub fn zero_one_k_with(phi: &[f64], c_values: usize, max_lags: usize) -> Option<
 }
 
 /// `sum_{j < len - lag} (p[j+lag] - p[j])^2 + (q[j+lag] - q[j])^2`, with eight independent
-/// accumulators so the compiler can vectorise the reduction. On x86-64 with AVX2 the same code
-/// is compiled for 256-bit registers and chosen at run time; the arithmetic (eight lanes, the
+/// accumulators so the compiler can vectorise the reduction. On x86-64 with AVX-512 or AVX2 the
+/// same code is compiled for 512- or 256-bit registers and chosen at run time; the arithmetic (eight lanes, the
 /// same order, no contraction into FMA) is identical, so the result is bit-for-bit the same on
 /// every machine.
 fn mean_square_step(p: &[f64], q: &[f64], lag: usize) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {
+        if std::arch::is_x86_feature_detected!("avx512f") {
+            // SAFETY: the CPU supports AVX-512F (checked just above).
+            return unsafe { mean_square_step_avx512(p, q, lag) };
+        }
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the CPU supports AVX2 (checked just above).
             return unsafe { mean_square_step_avx2(p, q, lag) };
         }
     }
+    mean_square_step_body(p, q, lag)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f")]
+unsafe fn mean_square_step_avx512(p: &[f64], q: &[f64], lag: usize) -> f64 {
     mean_square_step_body(p, q, lag)
 }
 

@@ -136,6 +136,13 @@ impl EnsembleSolution {
         self.poincare[i * w..(i + 1) * w].chunks_exact(self.dim)
     }
 
+    /// The whole-state Poincaré points of trajectory `i` as one slice (`dim` values per point,
+    /// oldest first).
+    pub fn section_values_of(&self, i: usize) -> &[f64] {
+        let w = self.poincare_points * self.dim;
+        &self.poincare[i * w..(i + 1) * w]
+    }
+
     /// The series of trajectory `i`.
     pub fn series_of(&self, i: usize) -> &[f64] {
         &self.series[i * self.series_len..(i + 1) * self.series_len]
