@@ -684,54 +684,73 @@ fn write_bifurcation(
     files: &mut Vec<String>,
 ) -> Result<()> {
     let s = &spec.sweeps[0];
-    let mut w = AtomicWriter::create(&out.join("bifurcation.csv"))?;
-    w.write(format!("id,{},poincare_x\n", s.param.column()).as_bytes())?;
     let total_pts = spec.total().saturating_mul(BIFURCATION_POINTS as u64);
     let stride = (total_pts / MAX_PLOT_POINTS as u64).max(1);
+    let bad = |path: &Path, message: String| Error::Parse {
+        path: path.to_path_buf(),
+        message,
+    };
+    // One batch file's lines: each line's id, its sweep value and its values as written.
+    let fields = |path: &Path, line: &str| -> Result<(u64, f64)> {
+        let id: u64 = line
+            .split(',')
+            .next()
+            .and_then(|t| t.parse().ok())
+            .ok_or_else(|| bad(path, format!("bad id in `{line}`")))?;
+        Ok((id, s.value(spec.grid_coords(id)[0])))
+    };
+    // Pass 1: the plotted points (every `stride`-th value), so that the diagram can be drawn
+    // while pass 2 writes the CSV.
     let mut pts = Vec::new();
     for path in poincare {
         let text: Vec<String> = lines(path)?.collect::<Result<_>>()?;
-        // Parse and format the lines on all cores, write them in order.
-        let parsed: Vec<(String, Vec<(f64, f64)>)> = text
+        let kept: Vec<Vec<(f64, f64)>> = text
             .par_iter()
-            .map(|line| -> Result<(String, Vec<(f64, f64)>)> {
-                let mut f = line.split(',');
-                let id: u64 =
-                    f.next()
-                        .and_then(|t| t.parse().ok())
-                        .ok_or_else(|| Error::Parse {
-                            path: path.clone(),
-                            message: format!("bad id in `{line}`"),
-                        })?;
-                let xval = s.value(spec.grid_coords(id)[0]);
-                // `id,x,` once per line; each value is copied as its batch file wrote it (files
-                // this run wrote, or checked against their SHA-256 on resume and merge), and
-                // parsed only where the diagram keeps it.
-                let prefix = format!("{id},{},", format_num(xval));
-                let mut rows = String::with_capacity(line.len() * (prefix.len() + 24) / 8);
+            .map(|line| -> Result<Vec<(f64, f64)>> {
+                let (id, xval) = fields(path, line)?;
                 let mut kept = Vec::new();
-                for (k, t) in f.enumerate() {
-                    rows.push_str(&prefix);
-                    rows.push_str(t);
-                    rows.push('\n');
+                for (k, t) in line.split(',').skip(1).enumerate() {
                     if (id * BIFURCATION_POINTS as u64 + k as u64) % stride == 0 {
-                        let y: f64 = t.parse().map_err(|_| Error::Parse {
-                            path: path.clone(),
-                            message: format!("bad value `{t}`"),
-                        })?;
+                        let y: f64 = t
+                            .parse()
+                            .map_err(|_| bad(path, format!("bad value `{t}`")))?;
                         kept.push((xval, y));
                     }
                 }
-                Ok((rows, kept))
+                Ok(kept)
             })
             .collect::<Result<_>>()?;
-        for (rows, kept) in parsed {
-            w.write(rows.as_bytes())?;
-            pts.extend(kept);
-        }
+        pts.extend(kept.into_iter().flatten());
     }
-    w.finish()?;
-    files.push("bifurcation.csv".into());
+    // Pass 2: `bifurcation.csv`, beside the diagram's rendering (one core draws while the
+    // others format).
+    let write_csv = || -> Result<()> {
+        let mut w = AtomicWriter::create(&out.join("bifurcation.csv"))?;
+        w.write(format!("id,{},poincare_x\n", s.param.column()).as_bytes())?;
+        for path in poincare {
+            let text: Vec<String> = lines(path)?.collect::<Result<_>>()?;
+            // `id,x,` once per line; each value is copied as its batch file wrote it (files
+            // this run wrote, or checked against their SHA-256 on resume and merge).
+            let rows: Vec<String> = text
+                .par_iter()
+                .map(|line| -> Result<String> {
+                    let (id, xval) = fields(path, line)?;
+                    let prefix = format!("{id},{},", format_num(xval));
+                    let mut rows = String::with_capacity(line.len() * (prefix.len() + 24) / 8);
+                    for t in line.split(',').skip(1) {
+                        rows.push_str(&prefix);
+                        rows.push_str(t);
+                        rows.push('\n');
+                    }
+                    Ok(rows)
+                })
+                .collect::<Result<_>>()?;
+            for r in rows {
+                w.write(r.as_bytes())?;
+            }
+        }
+        w.finish()
+    };
     let dense = pts.len() > SVG_MAX_POINTS;
     let plot = Plot::new(
         &format!("Bifurcation diagram: Poincare x against {}", s.param.name()),
@@ -740,12 +759,21 @@ fn write_bifurcation(
     )
     .points("", pts, 1);
     let (name, stale) = if dense {
-        plot.save_png(&out.join("bifurcation.png"))?;
         ("bifurcation.png", "bifurcation.svg")
     } else {
-        plot.save_svg(&out.join("bifurcation.svg"))?;
         ("bifurcation.svg", "bifurcation.png")
     };
+    let draw = || {
+        if dense {
+            plot.save_png(&out.join(name))
+        } else {
+            plot.save_svg(&out.join(name))
+        }
+    };
+    let (csv, diagram) = rayon::join(write_csv, draw);
+    csv?;
+    diagram?;
+    files.push("bifurcation.csv".into());
     match std::fs::remove_file(out.join(stale)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
             return Err(Error::io(out.join(stale), e));

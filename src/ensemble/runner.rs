@@ -388,6 +388,10 @@ fn compute_batch(
     );
     s.m.completed.insert(b, rec);
     s.m.wall_time_s = s.wall_before_s + s.started.elapsed().as_secs_f64();
+    // Returning a batch's arrays to the system (tens of MB at the defaults: ~10 ms of page
+    // unmapping) is left to a pool thread, off the path to the next batch or the final outputs,
+    // which are mostly serial.
+    rayon::spawn(move || drop(sol));
     s.m.save(out)
 }
 
@@ -536,12 +540,14 @@ pub fn outcome_of(c: &crate::analysis::Classification) -> Outcome {
 
 /// The classifier `simulate` uses ([`crate::analysis::classify()`]), as an ensemble classifier:
 /// the same class, period, exponent and dominant frequency, with the 0-1 test run only where
-/// it can change the class ([`ZeroOne::WhenNeeded`]; the ensemble reports no `K`).
+/// it can change the class ([`ZeroOne::WhenNeeded`]; the ensemble reports no `K`) and no
+/// reason written ([`crate::analysis::verdict`]).
 pub fn analysis_classifier(sol: &EnsembleSolution, i: usize, problem: &EnsembleProblem) -> Outcome {
-    outcome_of(&crate::analysis::classify::classify_with(
-        sol,
-        i,
-        problem,
-        ZeroOne::WhenNeeded,
-    ))
+    let v = crate::analysis::verdict(sol, i, problem, ZeroOne::WhenNeeded);
+    Outcome {
+        class: v.regime,
+        period: v.period,
+        lyapunov_per_period: v.lyapunov.map(|l| l.per_period),
+        dominant_frequency_ratio: v.dominant_frequency_ratio,
+    }
 }

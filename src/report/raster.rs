@@ -27,7 +27,40 @@ pub fn ensure_fonts() -> Result<()> {
     .map_err(Error::Numerical)
 }
 
-/// Encode an RGB buffer (`3 w h` bytes, rows top to bottom) as PNG.
+/// The image as palette indices when it has at most 256 colours (plots do: white, the axes'
+/// and text's greys, a few series colours): the colours in order of first appearance and one
+/// index byte per pixel. `None` for more colours.
+fn palette_of(rgb: &[u8]) -> Option<(Vec<[u8; 3]>, Vec<u8>)> {
+    let mut colors: Vec<[u8; 3]> = Vec::new();
+    let mut index: std::collections::HashMap<[u8; 3], u8> = std::collections::HashMap::new();
+    let mut out = Vec::with_capacity(rgb.len() / 3);
+    let mut last: Option<([u8; 3], u8)> = None;
+    for px in rgb.chunks_exact(3) {
+        let c = [px[0], px[1], px[2]];
+        // Most pixels repeat their left neighbour (the white background, filled cells).
+        let i = match last {
+            Some((l, i)) if l == c => i,
+            _ => {
+                let i = match index.get(&c) {
+                    Some(&i) => i,
+                    None => {
+                        let i = u8::try_from(colors.len()).ok()?;
+                        colors.push(c);
+                        index.insert(c, i);
+                        i
+                    }
+                };
+                last = Some((c, i));
+                i
+            }
+        };
+        out.push(i);
+    }
+    Some((colors, out))
+}
+
+/// Encode an RGB buffer (`3 w h` bytes, rows top to bottom) as PNG: an indexed-colour PNG
+/// (one byte per pixel) when the image has at most 256 colours, else 8-bit RGB.
 pub fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>> {
     let (w, h) = size;
     if rgb.len() != 3 * w as usize * h as usize {
@@ -36,20 +69,30 @@ pub fn encode_png(rgb: &[u8], size: (u32, u32)) -> Result<Vec<u8>> {
             rgb.len()
         )));
     }
+    let png_err = |e: png::EncodingError| Error::Numerical(format!("png: {e}"));
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
-        enc.set_color(png::ColorType::Rgb);
         enc.set_depth(png::BitDepth::Eight);
         // The default level: fast deflate makes a dense diagram about four times larger.
         enc.set_compression(png::Compression::Default);
-        let mut wr = enc
-            .write_header()
-            .map_err(|e| Error::Numerical(format!("png: {e}")))?;
-        wr.write_image_data(rgb)
-            .map_err(|e| Error::Numerical(format!("png: {e}")))?;
-        wr.finish()
-            .map_err(|e| Error::Numerical(format!("png: {e}")))?;
+        // A palette image has a third of the bytes to deflate (and a smaller file); the PNG
+        // specification recommends no filtering for palette images.
+        let indexed = palette_of(rgb);
+        match &indexed {
+            Some((colors, _)) => {
+                enc.set_color(png::ColorType::Indexed);
+                enc.set_palette(colors.iter().flatten().copied().collect::<Vec<u8>>());
+                enc.set_filter(png::FilterType::NoFilter);
+            }
+            None => enc.set_color(png::ColorType::Rgb),
+        }
+        let mut wr = enc.write_header().map_err(png_err)?;
+        match &indexed {
+            Some((_, pixels)) => wr.write_image_data(pixels).map_err(png_err)?,
+            None => wr.write_image_data(rgb).map_err(png_err)?,
+        }
+        wr.finish().map_err(png_err)?;
     }
     Ok(out)
 }
@@ -283,11 +326,7 @@ mod tests {
             }],
         };
         let bytes = r.to_png().unwrap();
-        let dec = png::Decoder::new(std::io::Cursor::new(bytes));
-        let mut reader = dec.read_info().unwrap();
-        let mut buf = vec![0; reader.output_buffer_size()];
-        let info = reader.next_frame(&mut buf).unwrap();
-        assert_eq!(info.color_type, png::ColorType::Rgb);
+        let (info, buf) = decode_rgb(&bytes);
         let (w, h) = (info.width as usize, info.height as usize);
         assert_eq!((w, h), (400 + 130 + 300, 400 + 130));
         let px = |x: usize, y: usize| {
@@ -309,6 +348,53 @@ mod tests {
             }
         }
         assert!(blue > 2 * red && red > 30_000, "red {red}, blue {blue}");
+    }
+
+    /// Decode a PNG to 8-bit RGB (palette images expanded).
+    fn decode_rgb(bytes: &[u8]) -> (png::OutputInfo, Vec<u8>) {
+        let mut dec = png::Decoder::new(std::io::Cursor::new(bytes.to_vec()));
+        dec.set_transformations(png::Transformations::EXPAND);
+        let mut reader = dec.read_info().unwrap();
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(info.color_type, png::ColorType::Rgb);
+        buf.truncate(info.buffer_size());
+        (info, buf)
+    }
+
+    /// The colour type stored in a PNG.
+    fn stored_color(bytes: &[u8]) -> png::ColorType {
+        let reader = png::Decoder::new(std::io::Cursor::new(bytes.to_vec()))
+            .read_info()
+            .unwrap();
+        reader.info().color_type
+    }
+
+    #[test]
+    fn few_colours_are_stored_as_a_palette_and_many_as_rgb_both_exact() {
+        let (w, h) = (37u32, 23u32);
+        // 200 colours (a palette) and 37 * 23 = 851 distinct ones (RGB).
+        for distinct in [200usize, 851] {
+            let rgb: Vec<u8> = (0..(w * h) as usize)
+                .flat_map(|p| {
+                    let c = p % distinct;
+                    [(c % 256) as u8, (c / 256) as u8 * 70, 9]
+                })
+                .collect();
+            let bytes = encode_png(&rgb, (w, h)).unwrap();
+            let want = if distinct <= 256 {
+                png::ColorType::Indexed
+            } else {
+                png::ColorType::Rgb
+            };
+            assert_eq!(stored_color(&bytes), want, "{distinct} colours");
+            let (info, back) = decode_rgb(&bytes);
+            assert_eq!((info.width, info.height), (w, h));
+            assert_eq!(
+                back, rgb,
+                "{distinct} colours: the pixels round-trip exactly"
+            );
+        }
     }
 
     #[test]

@@ -80,7 +80,17 @@ impl Plot {
             let anno = match s.style {
                 Style::Line => chart.draw_series(LineSeries::new(pts, c.stroke_width(1)))?,
                 Style::Points(r) => {
-                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, r, c.filled())))?
+                    // Points that land on the same pixel draw the same disc: each is drawn once
+                    // (the picture is the same; a dense diagram has a few points per pixel).
+                    let coords: Vec<(i32, i32)> =
+                        pts.iter().map(|p| chart.backend_coord(p)).collect();
+                    let keep = first_of_each_pixel(&coords);
+                    chart.draw_series(
+                        pts.into_iter()
+                            .zip(keep)
+                            .filter(|(_, k)| *k)
+                            .map(|(p, _)| Circle::new(p, r, c.filled())),
+                    )?
                 }
                 Style::Cells(dx, dy) => chart.draw_series(pts.into_iter().map(|(x, y)| {
                     Rectangle::new(
@@ -103,5 +113,68 @@ impl Plot {
                 .draw()?;
         }
         Ok(())
+    }
+}
+
+/// For each pixel coordinate, whether it is the first with its value (a bitmap over the
+/// coordinates' bounding box; every one is kept when that box is implausibly large).
+fn first_of_each_pixel(coords: &[(i32, i32)]) -> Vec<bool> {
+    let Some(&(x0, y0)) = coords.first() else {
+        return Vec::new();
+    };
+    let (mut lo, mut hi) = ((x0, y0), (x0, y0));
+    for &(x, y) in coords {
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
+    }
+    let w = (hi.0 as i64 - lo.0 as i64 + 1) as u64;
+    let h = (hi.1 as i64 - lo.1 as i64 + 1) as u64;
+    if w.saturating_mul(h) > 1 << 26 {
+        return vec![true; coords.len()];
+    }
+    let mut seen = vec![0u64; (w * h).div_ceil(64) as usize];
+    coords
+        .iter()
+        .map(|&(x, y)| {
+            let bit = (y - lo.1) as u64 * w + (x - lo.0) as u64;
+            let (word, mask) = ((bit / 64) as usize, 1u64 << (bit % 64));
+            let first = seen[word] & mask == 0;
+            seen[word] |= mask;
+            first
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_point_per_pixel_and_the_same_picture() {
+        assert_eq!(
+            first_of_each_pixel(&[(3, 4), (3, 4), (-2, 9), (3, 5), (-2, 9), (3, 4)]),
+            vec![true, false, true, true, false, false]
+        );
+        // A plot with each point three times (and near-duplicates a thousandth of a pixel
+        // apart) renders to the same pixels as the plot of the distinct points.
+        let base: Vec<(f64, f64)> = (0..500)
+            .map(|i| (i as f64 / 499.0, (i as f64 * 0.37).sin()))
+            .collect();
+        let mut many = Vec::new();
+        for &(x, y) in &base {
+            many.extend([(x, y), (x + 1e-9, y), (x, y - 1e-9)]);
+        }
+        let render = |pts: Vec<(f64, f64)>| {
+            let mut buf = vec![255u8; 3 * 400 * 300];
+            let plot = Plot::new("t", "x (-)", "y (-)").points("", pts, 1);
+            {
+                let root = BitMapBackend::with_buffer(&mut buf, (400, 300)).into_drawing_area();
+                plot.draw(&root).unwrap();
+                root.present().unwrap();
+            }
+            buf
+        };
+        crate::report::raster::ensure_fonts().unwrap();
+        assert!(render(many) == render(base));
     }
 }
