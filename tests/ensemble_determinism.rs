@@ -143,3 +143,119 @@ fn seed_changes_the_draws_and_nothing_else() {
         assert_eq!(va[Param::Omega.index()], vb[Param::Omega.index()]);
     }
 }
+
+/// The CPU backend presented as one that leaves the host idle (so the runner pipelines),
+/// failing on its `fail_at`-th solve (counting from 1; 0: never).
+struct Pipelined {
+    inner: CpuBackend,
+    calls: std::sync::atomic::AtomicU32,
+    fail_at: u32,
+}
+
+impl gearwear::backend::Backend for Pipelined {
+    fn name(&self) -> String {
+        self.inner.name()
+    }
+
+    fn solve(
+        &self,
+        problem: &gearwear::dynamics::EnsembleProblem,
+        progress: gearwear::backend::Progress,
+    ) -> gearwear::error::Result<gearwear::backend::EnsembleSolution> {
+        let n = 1 + self.calls.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        if n == self.fail_at {
+            return Err(gearwear::error::Error::Gpu("device lost (injected)".into()));
+        }
+        self.inner.solve(problem, progress)
+    }
+
+    fn leaves_host_idle(&self) -> bool {
+        true
+    }
+}
+
+#[test]
+fn pipelined_runs_equal_sequential_ones_and_stop_and_resume_cleanly() {
+    // With a backend that leaves the host idle the runner pipelines (batch k written while
+    // batch k + 1 solves); with the CPU backend behind it the results must equal, byte for
+    // byte, the sequential runs of the plain CPU backend, for a 2-D sweep with Monte Carlo
+    // draws and for a 1-D sweep (with the Poincaré files and the bifurcation diagram).
+    let piped = |fail_at| Pipelined {
+        inner: CpuBackend::new(),
+        calls: 0.into(),
+        fail_at,
+    };
+    assert!(gearwear::ensemble::runner::pipelines(&piped(0)));
+    assert!(!gearwear::ensemble::runner::pipelines(&CpuBackend::new()));
+    let mut one_d = spec(Precision::F64, 3);
+    one_d.sweeps = vec![Sweep::parse("load=0.02:0.1:23").unwrap()];
+    one_d.samples.clear();
+    one_d.replicates = 1;
+    for s in [spec(Precision::F64, 5), one_d] {
+        let t = tmp();
+        let d = |n: &str| t.path().join(n);
+        let go = |backend: &dyn gearwear::backend::Backend,
+                  out: &Path,
+                  batch: u64,
+                  mode: DirMode,
+                  max_batches: Option<u64>,
+                  stop_after: Option<u64>| {
+            let model = FixedStiffness { series: series() };
+            let r = Runner {
+                spec: &s,
+                config: "{}".into(),
+                backend,
+                backend_family: "cpu".into(),
+                model: &model,
+                classify: &analysis_classifier,
+            };
+            let o = RunOptions {
+                out: out.to_path_buf(),
+                mode,
+                batch_size: Some(batch),
+                shard: Shard::WHOLE,
+                progress: false,
+                max_batches,
+            };
+            gearwear::ensemble::runner::run_with(&r, &o, &|done, _| match stop_after {
+                Some(k) if done >= k => Err(gearwear::error::Error::Inconsistent(
+                    "interrupted (test)".into(),
+                )),
+                _ => Ok(()),
+            })
+        };
+        let (cpu, pipe) = (CpuBackend::new(), piped(0));
+        let all = s.total();
+        go(&cpu, &d("one"), all, DirMode::Fresh, None, None).unwrap();
+        go(&cpu, &d("seq5"), 5, DirMode::Fresh, None, None).unwrap();
+        assert_same_result(&d("one"), &d("seq5"));
+        let rep = go(&pipe, &d("p5"), 5, DirMode::Fresh, None, None).unwrap();
+        assert_eq!(rep.batches_computed, all.div_ceil(5));
+        assert_same_result(&d("one"), &d("p5"));
+        let completed = |out: &Path| {
+            gearwear::ensemble::checkpoint::Manifest::load(out)
+                .unwrap()
+                .completed
+                .len() as u64
+        };
+        // Stopped by --max-batches after 3 batches, then resumed.
+        let rep = go(&pipe, &d("max"), 5, DirMode::Fresh, Some(3), None).unwrap();
+        assert!(rep.summary.is_none());
+        assert_eq!((rep.batches_computed, completed(&d("max"))), (3, 3));
+        go(&pipe, &d("max"), 5, DirMode::Resume, None, None).unwrap();
+        assert_same_result(&d("one"), &d("max"));
+        // Interrupted after the second batch (Ctrl-C in Python): that batch is recorded, the
+        // one solving beside it is not; the resumed run is the same.
+        let e = go(&pipe, &d("int"), 5, DirMode::Fresh, None, Some(2)).unwrap_err();
+        assert!(e.to_string().contains("interrupted"), "{e}");
+        assert_eq!(completed(&d("int")), 2);
+        go(&pipe, &d("int"), 5, DirMode::Resume, None, None).unwrap();
+        assert_same_result(&d("one"), &d("int"));
+        // The fourth solve fails: the third batch, written beside it, is still recorded.
+        let e = go(&piped(4), &d("fail"), 5, DirMode::Fresh, None, None).unwrap_err();
+        assert!(e.to_string().contains("device lost"), "{e}");
+        assert_eq!(completed(&d("fail")), 3);
+        go(&cpu, &d("fail"), 5, DirMode::Resume, None, None).unwrap();
+        assert_same_result(&d("one"), &d("fail"));
+    }
+}

@@ -172,14 +172,23 @@ impl EnsembleSolution {
 /// Progress callback: called with the number of trajectory-periods completed so far.
 pub type Progress<'a> = &'a (dyn Fn(u64) + Sync);
 
-/// A place where ensembles are integrated.
-pub trait Backend {
+/// A place where ensembles are integrated. `Sync`: the ensemble runner may solve one batch on a
+/// thread of its own while it writes the previous one ([`Backend::leaves_host_idle`]).
+pub trait Backend: Sync {
     /// Human-readable name, including the adapter for GPU backends (`cpu (rayon, 2 threads)`,
     /// `gpu: llvmpipe (LLVM 15.0.6, 256 bits) [Vulkan, Cpu]`).
     fn name(&self) -> String;
 
     /// Integrate every trajectory of `problem`. `progress` is called now and then.
     fn solve(&self, problem: &EnsembleProblem, progress: Progress) -> Result<EnsembleSolution>;
+
+    /// Whether a solve leaves the host's cores idle (a hardware GPU: the host waits on the
+    /// device), so that the ensemble runner does the previous batch's host work beside it.
+    /// `false` for the CPU backend and software GPU adapters (lavapipe), whose solves occupy
+    /// every core already.
+    fn leaves_host_idle(&self) -> bool {
+        false
+    }
 }
 
 pub mod cpu;

@@ -167,6 +167,10 @@ impl Backend for AutoBackend {
         }
         self.cpu.solve(problem, progress)
     }
+
+    fn leaves_host_idle(&self) -> bool {
+        !self.fell_back.load(Ordering::Relaxed) && self.gpu.leaves_host_idle()
+    }
 }
 
 #[cfg(test)]

@@ -51,7 +51,8 @@ fn mem_available_bytes() -> Option<u64> {
 }
 
 /// The default batch size: what fits a quarter of the available memory (at most
-/// [`BATCH_MEMORY_BUDGET_BYTES`]), capped per backend family.
+/// [`BATCH_MEMORY_BUDGET_BYTES`]), capped per backend family (a pipelined run, see
+/// [`pipelines`], takes half of it: it holds two batches).
 pub fn default_batch_size(s: &IntegrationSettings, backend_family: &str) -> u64 {
     let budget = mem_available_bytes()
         .map(|m| m / 4)
@@ -266,7 +267,11 @@ fn open_session(r: &Runner, o: &RunOptions, started: Instant) -> Result<Session>
     let requested = match o.batch_size {
         Some(0) => return Err(Error::invalid("--batch-size", 0, ">= 1")),
         Some(b) => b,
-        None => default_batch_size(&spec.settings, &r.backend_family),
+        // A pipelined run holds two batches (one solving, one being written).
+        None => {
+            let in_flight = if pipelines(r.backend) { 2 } else { 1 };
+            (default_batch_size(&spec.settings, &r.backend_family) / in_flight).max(1)
+        }
     };
     let p = prepare(
         &o.out,
@@ -345,24 +350,50 @@ fn poincare_text(sol: &EnsembleSolution, outcomes: &[Outcome], first_id: u64) ->
     lines.concat()
 }
 
-/// Integrate, classify and write batch `b`; its record goes into the manifest (saved).
-fn compute_batch(
+/// Batch `b`'s problem, built from the run's template before its solve.
+struct Prepared {
+    b: u64,
+    ids: std::ops::Range<u64>,
+    values: Vec<crate::ensemble::param::ParamValues>,
+    problem: EnsembleProblem,
+}
+
+/// Build and check batch `b`'s problem.
+fn prepare_batch(r: &Runner, s: &Session, template: &EnsembleProblem, b: u64) -> Result<Prepared> {
+    let ids = s.m.batch_range(b);
+    let (params, values) = batch_params(r.spec, &s.wear, r.model, ids.clone())?;
+    let problem = EnsembleProblem {
+        trajectories: params,
+        ..template.clone()
+    };
+    problem.validate()?;
+    Ok(Prepared {
+        b,
+        ids,
+        values,
+        problem,
+    })
+}
+
+/// Classify and write a solved batch; its record (with `seconds` of compute) goes into the
+/// manifest (saved).
+fn finish_batch(
     r: &Runner,
     s: &mut Session,
-    problem: &mut EnsembleProblem,
     out: &Path,
-    b: u64,
-    progress: &(dyn Fn(u64) + Sync),
+    prep: Prepared,
+    sol: EnsembleSolution,
+    started: Instant,
 ) -> Result<()> {
     let spec = r.spec;
-    let t0 = Instant::now();
-    let ids = s.m.batch_range(b);
-    let (params, values) = batch_params(spec, &s.wear, r.model, ids.clone())?;
-    problem.trajectories = params;
-    problem.validate()?;
-    let sol = r.backend.solve(problem, progress)?;
+    let Prepared {
+        b,
+        ids,
+        values,
+        problem,
+    } = prep;
     check_solution(&sol, problem.len())?;
-    let outcomes = classify_batch(&sol, problem, r.classify);
+    let outcomes = classify_batch(&sol, &problem, r.classify);
     let rows: String = values
         .par_iter()
         .zip(&outcomes)
@@ -382,7 +413,7 @@ fn compute_batch(
     }
     let rec = s.m.record(
         b,
-        t0.elapsed().as_secs_f64(),
+        started.elapsed().as_secs_f64(),
         rows.as_bytes(),
         poincare.as_deref().map(str::as_bytes),
     );
@@ -393,6 +424,16 @@ fn compute_batch(
     // which are mostly serial.
     rayon::spawn(move || drop(sol));
     s.m.save(out)
+}
+
+/// Whether the runner overlaps the host's work on batch `k` (classification, files) with the
+/// backend's solve of batch `k + 1`: when the backend's solve leaves the host idle
+/// ([`Backend::leaves_host_idle`]: a hardware GPU), not on the CPU backend or a software
+/// adapter, whose solves occupy every core already (measured on lavapipe here: overlapping
+/// made runs a few per cent slower). Two batches are then in host memory at once, so the
+/// default batch size is half as large.
+pub fn pipelines(backend: &dyn Backend) -> bool {
+    backend.leaves_host_idle()
 }
 
 /// Run (or resume) this process's shard of the ensemble into `o.out`.
@@ -419,7 +460,7 @@ pub fn run_with(r: &Runner, o: &RunOptions, on_batch: OnBatch) -> Result<RunRepo
     let size = |m: &Manifest, b: u64| m.batch_range(b).end - m.batch_range(b).start;
     let todo_traj: u64 = todo.iter().map(|&b| size(&s.m, b)).sum();
     let bar = (o.progress && !todo.is_empty()).then(|| progress_bar(todo_traj * periods));
-    let mut problem = EnsembleProblem {
+    let template = EnsembleProblem {
         model: spec.model(),
         settings: spec.settings.clone(),
         psi_rad: spec.psi_rad,
@@ -427,25 +468,71 @@ pub fn run_with(r: &Runner, o: &RunOptions, on_batch: OnBatch) -> Result<RunRepo
         trajectories: Vec::new(),
         initial_states: None,
     };
+    let todo: Vec<u64> = match o.max_batches {
+        Some(mx) => todo.into_iter().take(mx as usize).collect(),
+        None => todo,
+    };
     let mut computed = 0u64;
-    let mut done = 0u64;
-    for &b in &todo {
-        if o.max_batches.is_some_and(|mx| computed >= mx) {
-            break;
-        }
-        let base = done;
-        let cb = |n: u64| {
-            if let Some(bar) = &bar {
-                bar.set_position(base + n);
-            }
-        };
-        compute_batch(r, &mut s, &mut problem, &o.out, b, &cb)?;
-        computed += 1;
-        done += size(&s.m, b) * periods;
+    // Trajectory-periods of the batches solved before the one now solving (the progress
+    // bar's base).
+    use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
+    let solved_periods = AtomicU64::new(0);
+    let progress = |n: u64| {
         if let Some(bar) = &bar {
-            bar.set_position(done);
+            bar.set_position(solved_periods.load(Relaxed) + n);
         }
-        on_batch(s.m.completed.len() as u64, s.m.batches)?;
+    };
+    let solved = |m: &Manifest, b: u64| {
+        solved_periods.fetch_add(size(m, b) * periods, Relaxed);
+        if let Some(bar) = &bar {
+            bar.set_position(solved_periods.load(Relaxed));
+        }
+    };
+    let finished = |s: &mut Session, computed: &mut u64| -> Result<()> {
+        *computed += 1;
+        on_batch(s.m.completed.len() as u64, s.m.batches)
+    };
+    let backend = r.backend;
+    if pipelines(r.backend) && todo.len() > 1 {
+        // Batch k's host work beside batch k + 1's solve. A batch's compute seconds run from
+        // its solve's start, or from the previous batch's end when that is later, to its own
+        // end, so that they add up to the run's time.
+        let mut in_flight: Option<(Prepared, EnsembleSolution, Instant)> = None;
+        let mut last_end = Instant::now();
+        for &b in &todo {
+            let start = Instant::now();
+            let prep = prepare_batch(r, &s, &template, b)?;
+            let (sol, previous) = std::thread::scope(|sc| {
+                let solving = sc.spawn(|| backend.solve(&prep.problem, &progress));
+                let previous = in_flight.take().map(|(pp, psol, pstart)| {
+                    finish_batch(r, &mut s, &o.out, pp, psol, pstart.max(last_end))?;
+                    last_end = Instant::now();
+                    finished(&mut s, &mut computed)
+                });
+                let sol = solving.join().unwrap_or_else(|_| {
+                    Err(Error::Inconsistent("the backend's solve panicked".into()))
+                });
+                (sol, previous)
+            });
+            // The earlier batch's outcome first: it is recorded even when this solve failed.
+            previous.transpose()?;
+            let sol = sol?;
+            solved(&s.m, b);
+            in_flight = Some((prep, sol, start));
+        }
+        if let Some((pp, psol, pstart)) = in_flight {
+            finish_batch(r, &mut s, &o.out, pp, psol, pstart.max(last_end))?;
+            finished(&mut s, &mut computed)?;
+        }
+    } else {
+        for &b in &todo {
+            let start = Instant::now();
+            let prep = prepare_batch(r, &s, &template, b)?;
+            let sol = backend.solve(&prep.problem, &progress)?;
+            solved(&s.m, b);
+            finish_batch(r, &mut s, &o.out, prep, sol, start)?;
+            finished(&mut s, &mut computed)?;
+        }
     }
     if let Some(bar) = bar {
         bar.finish_and_clear();

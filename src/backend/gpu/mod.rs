@@ -622,4 +622,9 @@ impl Backend for GpuBackend {
             }
         }
     }
+
+    fn leaves_host_idle(&self) -> bool {
+        // A hardware adapter; lavapipe's "device" is the host's own cores.
+        self.ctx.adapter.hardware
+    }
 }
