@@ -91,6 +91,7 @@ README_BENCHES = [
     r"^gpu_ensemble/default/",
     r"^ensemble_end_to_end/",
     r"^classify/",
+    r"^host_work/",
     r"^stiffness: ",
     r"^wear/",
 ]
