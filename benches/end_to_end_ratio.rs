@@ -7,7 +7,8 @@
 //! times of each (the least disturbed runs) is printed beside it.
 //!
 //! `cargo bench --bench end_to_end_ratio` (environment: `GEARWEAR_RATIO_ROUNDS`, default 6;
-//! `GEARWEAR_RATIO_TRAJECTORIES`, default 2048 and 8192 — one default CPU batch).
+//! `GEARWEAR_RATIO_TRAJECTORIES`, default 2048 and 8192 — one default CPU batch). The medians
+//! are also written where `scripts/figures.sh` reads criterion's results.
 
 use gearwear::dynamics::DynamicsConfig;
 use std::time::Instant;
@@ -31,6 +32,39 @@ fn env_list(name: &str, default: &[u64]) -> Vec<u64> {
             .map(|t| t.trim().parse().expect("a list of positive integers"))
             .collect(),
         Err(_) => default.to_vec(),
+    }
+}
+
+/// Record a result where `scripts/figures.sh` reads criterion's (the median over the rounds
+/// and their range, in criterion's file layout: `estimates.json` and `benchmark.json` under
+/// `target/criterion/end_to_end_ratio/<name>/new/`).
+fn record(name: &str, median_s: f64, range_s: (f64, f64), steps: f64) {
+    let target = std::env::var("CARGO_TARGET_DIR").unwrap_or_else(|_| "target".into());
+    let dir_name: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    let dir = std::path::Path::new(&target)
+        .join("criterion")
+        .join("end_to_end_ratio")
+        .join(dir_name)
+        .join("new");
+    let ns = |s: f64| s * 1e9;
+    let estimates = format!(
+        "{{\"median\":{{\"point_estimate\":{},\"confidence_interval\":{{\"lower_bound\":{},\"upper_bound\":{},\"confidence_level\":1.0}}}}}}",
+        ns(median_s),
+        ns(range_s.0),
+        ns(range_s.1)
+    );
+    let benchmark = format!(
+        "{{\"full_id\":\"end_to_end_ratio/{name}\",\"throughput\":{{\"Elements\":{}}}}}",
+        steps as u64
+    );
+    let written = std::fs::create_dir_all(&dir)
+        .and_then(|_| std::fs::write(dir.join("estimates.json"), estimates))
+        .and_then(|_| std::fs::write(dir.join("benchmark.json"), benchmark));
+    if let Err(e) = written {
+        eprintln!("end_to_end_ratio: cannot write {}: {e}", dir.display());
     }
 }
 
@@ -72,22 +106,33 @@ fn main() {
         }
         let kmin = kt.iter().cloned().fold(f64::INFINITY, f64::min);
         let emin = et.iter().cloned().fold(f64::INFINITY, f64::min);
+        let (klo, khi) = (kmin, kt.iter().cloned().fold(0.0, f64::max));
+        let (elo, ehi) = (emin, et.iter().cloned().fold(0.0, f64::max));
         let (k, e) = (median(&mut kt), median(&mut et));
         let lo = ratio.iter().cloned().fold(f64::INFINITY, f64::min);
         let hi = ratio.iter().cloned().fold(0.0, f64::max);
+        let r = median(&mut ratio);
+        let label = format!("{n}x1000xS128_defaults");
+        record(&format!("{label}_kernel_only"), k, (klo, khi), steps);
+        record(
+            &format!("{label}_end_to_end (median ratio to the kernel {r:.3})"),
+            e,
+            (elo, ehi),
+            steps,
+        );
         println!(
             "end_to_end_ratio {n} trajectories x 1000 periods x S=128 (cpu f64, Lyapunov on, \
              {rounds} rounds): kernel {:.3e} trajectory-steps/s ({:.1} ms), end to end {:.3e} \
-             ({:.1} ms); end to end / kernel = {:.1} % (median of rounds; range {:.1}-{:.1} %; \
-             best end to end / best kernel {:.1} %, {:.1} / {:.1} ms)",
+             ({:.1} ms); end to end / kernel = {:.3} (median of rounds; range {:.3}-{:.3}; \
+             best end to end / best kernel {:.3}, {:.1} / {:.1} ms)",
             steps / k,
             1e3 * k,
             steps / e,
             1e3 * e,
-            100.0 * median(&mut ratio),
-            100.0 * lo,
-            100.0 * hi,
-            100.0 * kmin / emin,
+            r,
+            lo,
+            hi,
+            kmin / emin,
             1e3 * emin,
             1e3 * kmin
         );

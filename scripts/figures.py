@@ -90,6 +90,7 @@ README_BENCHES = [
     r"^cpu_ensemble/",
     r"^gpu_ensemble/default/",
     r"^ensemble_end_to_end/",
+    r"^end_to_end_ratio/",
     r"^classify/",
     r"^host_work/",
     r"^stiffness: ",

@@ -501,7 +501,17 @@ pub fn run_with(r: &Runner, o: &RunOptions, on_batch: OnBatch) -> Result<RunRepo
         let mut last_end = Instant::now();
         for &b in &todo {
             let start = Instant::now();
-            let prep = prepare_batch(r, &s, &template, b)?;
+            let prep = match prepare_batch(r, &s, &template, b) {
+                Ok(p) => p,
+                Err(e) => {
+                    // The batch solved before this bad one is still written and recorded.
+                    if let Some((pp, psol, pstart)) = in_flight.take() {
+                        finish_batch(r, &mut s, &o.out, pp, psol, pstart.max(last_end))?;
+                        finished(&mut s, &mut computed)?;
+                    }
+                    return Err(e);
+                }
+            };
             let (sol, previous) = std::thread::scope(|sc| {
                 let solving = sc.spawn(|| backend.solve(&prep.problem, &progress));
                 let previous = in_flight.take().map(|(pp, psol, pstart)| {
