@@ -1,8 +1,11 @@
 //! The ensemble runner: batches of trajectory ids → one [`EnsembleProblem`] each → a backend →
 //! classification of every trajectory on the CPU (rayon) → rows streamed to a batch file, written
 //! atomically and recorded in the manifest → the output files assembled from the batch files.
+//! On a backend whose solve leaves the host idle (a hardware GPU) the host's work on one batch
+//! runs beside the solve of the next ([`pipelines`]).
 //!
-//! Host memory is bounded by one batch in flight (see [`host_bytes_per_trajectory`]) plus
+//! Host memory is bounded by one batch in flight, two when pipelined (see
+//! [`host_bytes_per_trajectory`]; the default batch size is halved then), plus
 //! per-run aggregates that do not grow with the number of trajectories (counts, wear bins; a
 //! regime map grows with the number of *grid cells*, 36 bytes each, capped): a run of 10^6
 //! trajectories needs no more memory than a run of 10^4 with the same batch size.
