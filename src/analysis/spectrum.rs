@@ -54,6 +54,18 @@ struct Cache {
     scratch: Vec<Complex<f64>>,
 }
 
+impl Cache {
+    /// The forward FFT of `buffer`, in place (the plan of its length cached).
+    fn forward_fft(&mut self) {
+        let fft = self.planner.plan_fft_forward(self.buffer.len());
+        let need = fft.get_inplace_scratch_len();
+        if self.scratch.len() < need {
+            self.scratch.resize(need, Complex::new(0.0, 0.0));
+        }
+        fft.process_with_scratch(&mut self.buffer, &mut self.scratch[..need]);
+    }
+}
+
 thread_local! {
     static CACHE: RefCell<Cache> = RefCell::new(Cache {
         planner: FftPlanner::new(),
@@ -132,12 +144,7 @@ fn with_power<R>(series: &[f64], f: impl FnOnce(&[f64], f64) -> R) -> R {
                     .zip(w.chunks_exact(2))
                     .map(|(x, w)| Complex::new((x[0] - mean) * w[0], (x[1] - mean) * w[1])),
             );
-            let fft = cache.planner.plan_fft_forward(m);
-            let need = fft.get_inplace_scratch_len();
-            if cache.scratch.len() < need {
-                cache.scratch.resize(need, Complex::new(0.0, 0.0));
-            }
-            fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
+            cache.forward_fft();
             let z = &cache.buffer;
             let power = &mut cache.power;
             power.resize(m + 1, 0.0);
@@ -180,12 +187,7 @@ fn with_power<R>(series: &[f64], f: impl FnOnce(&[f64], f64) -> R) -> R {
                     .zip(w)
                     .map(|(x, w)| Complex::new((x - mean) * w, 0.0)),
             );
-            let fft = cache.planner.plan_fft_forward(n);
-            let need = fft.get_inplace_scratch_len();
-            if cache.scratch.len() < need {
-                cache.scratch.resize(need, Complex::new(0.0, 0.0));
-            }
-            fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
+            cache.forward_fft();
             let half = n / 2 + 1;
             cache
                 .power
@@ -260,29 +262,31 @@ fn last_index_of(v: &[f64], x: f64) -> Option<usize> {
     Some(8 * c + j)
 }
 
+/// The strongest bin of a power spectrum after DC (by `|X|^2`, the same order as `|X|`; the
+/// last of equals, as [`Spectrum::dominant`]), or `None` when there are fewer than two bins or
+/// it is not above `1e-12` of the largest bin (DC included) and `1e-300` in amplitude.
+fn strongest_line(power: &[f64]) -> Option<usize> {
+    if power.len() < 2 {
+        return None;
+    }
+    let best = max8(&power[1..]);
+    if !best.is_finite() {
+        return None;
+    }
+    let k = 1 + last_index_of(&power[1..], best)?;
+    let m = best.sqrt();
+    (m > power[0].max(best).sqrt() * 1e-12 && m > 1e-300).then_some(k)
+}
+
 /// Frequency (units of `w_h`) of the strongest line of `series`, without keeping the spectrum:
 /// the cheap path the classifier uses. `None` for an empty or constant series.
 pub fn dominant_frequency_ratio(series: &[f64], samples_per_period: u32) -> Option<f64> {
     let periods = series.len() as f64 / samples_per_period.max(1) as f64;
     with_power(series, |power, _| {
-        // The strongest bin after DC by |X|^2 (the same order as |X|; the last of equals, as
-        // `Spectrum::dominant`), magnitudes only where the interpolation reads them.
-        if power.len() < 2 {
-            return None;
-        }
-        let best = max8(&power[1..]);
-        if !best.is_finite() {
-            return None;
-        }
-        let k = 1 + last_index_of(&power[1..], best)?;
-        let max_all = power[0].max(best).sqrt();
-        let lo = k - 1;
+        // Magnitudes only where the interpolation reads them.
+        let k = strongest_line(power)?;
         let hi = (k + 2).min(power.len());
-        let mags: Vec<f64> = power[lo..hi].iter().map(|q| q.sqrt()).collect();
-        let m = mags[1];
-        if !(m > max_all * 1e-12 && m > 1e-300) {
-            return None;
-        }
+        let mags: Vec<f64> = power[k - 1..hi].iter().map(|q| q.sqrt()).collect();
         let delta = if hi == k + 2 {
             parabolic_offset(&mags, 1)
         } else {
@@ -317,25 +321,11 @@ pub fn dominant_harmonic_ratio(
         cache
             .buffer
             .extend(one_period.iter().map(|x| Complex::new(x - mean, 0.0)));
-        let fft = cache.planner.plan_fft_forward(n);
-        let need = fft.get_inplace_scratch_len();
-        if cache.scratch.len() < need {
-            cache.scratch.resize(need, Complex::new(0.0, 0.0));
-        }
-        fft.process_with_scratch(&mut cache.buffer, &mut cache.scratch[..need]);
+        cache.forward_fft();
         let power = &mut cache.power;
         power.clear();
         power.extend(cache.buffer[..n / 2 + 1].iter().map(|c| c.norm_sqr()));
-        let best = max8(&power[1..]);
-        if !best.is_finite() {
-            return None;
-        }
-        let j = 1 + last_index_of(&power[1..], best)?;
-        // The same floor as the windowed path: a line above 1e-12 of the largest, DC included.
-        let m = best.sqrt();
-        if !(m > power[0].max(best).sqrt() * 1e-12 && m > 1e-300) {
-            return None;
-        }
+        let j = strongest_line(power)?;
         Some(j as f64 / period as f64)
     })
 }

@@ -206,9 +206,9 @@ pub fn zero_one_k_with(phi: &[f64], c_values: usize, max_lags: usize) -> Option<
 
 /// `sum_{j < len - lag} (p[j+lag] - p[j])^2 + (q[j+lag] - q[j])^2`, with eight independent
 /// accumulators so the compiler can vectorise the reduction. On x86-64 with AVX-512 or AVX2 the
-/// same code is compiled for 512- or 256-bit registers and chosen at run time; the arithmetic (eight lanes, the
-/// same order, no contraction into FMA) is identical, so the result is bit-for-bit the same on
-/// every machine.
+/// same code is compiled for 512- or 256-bit registers and chosen at run time; the arithmetic
+/// (eight lanes, the same order, no contraction into FMA) is identical, so the result is bit
+/// for bit the same on every machine.
 fn mean_square_step(p: &[f64], q: &[f64], lag: usize) -> f64 {
     #[cfg(target_arch = "x86_64")]
     {

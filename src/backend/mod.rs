@@ -132,8 +132,7 @@ impl EnsembleSolution {
 
     /// The whole-state Poincaré points of trajectory `i` (`dim` components each), oldest first.
     pub fn section_of(&self, i: usize) -> impl Iterator<Item = &[f64]> + '_ {
-        let w = self.poincare_points * self.dim;
-        self.poincare[i * w..(i + 1) * w].chunks_exact(self.dim)
+        self.section_values_of(i).chunks_exact(self.dim)
     }
 
     /// The whole-state Poincaré points of trajectory `i` as one slice (`dim` values per point,

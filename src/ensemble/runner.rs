@@ -491,37 +491,37 @@ pub fn run_with(r: &Runner, o: &RunOptions, on_batch: OnBatch) -> Result<RunRepo
             bar.set_position(solved_periods.load(Relaxed));
         }
     };
-    let finished = |s: &mut Session, computed: &mut u64| -> Result<()> {
-        *computed += 1;
-        on_batch(s.m.completed.len() as u64, s.m.batches)
-    };
+    // Classify and write a solved batch, then tell `on_batch`. Its compute seconds run from its
+    // start, or from the previous batch's end when that is later (a pipelined batch solves
+    // while the one before it is written), to its own end, so that they add up to the run's
+    // time.
+    let mut last_end = Instant::now();
+    let mut finish =
+        |s: &mut Session, (prep, sol, start): (Prepared, EnsembleSolution, Instant)| {
+            finish_batch(r, s, &o.out, prep, sol, start.max(last_end))?;
+            last_end = Instant::now();
+            computed += 1;
+            on_batch(s.m.completed.len() as u64, s.m.batches)
+        };
     let backend = r.backend;
     if pipelines(r.backend) && todo.len() > 1 {
-        // Batch k's host work beside batch k + 1's solve. A batch's compute seconds run from
-        // its solve's start, or from the previous batch's end when that is later, to its own
-        // end, so that they add up to the run's time.
+        // Batch k's host work beside batch k + 1's solve.
         let mut in_flight: Option<(Prepared, EnsembleSolution, Instant)> = None;
-        let mut last_end = Instant::now();
         for &b in &todo {
             let start = Instant::now();
             let prep = match prepare_batch(r, &s, &template, b) {
                 Ok(p) => p,
                 Err(e) => {
                     // The batch solved before this bad one is still written and recorded.
-                    if let Some((pp, psol, pstart)) = in_flight.take() {
-                        finish_batch(r, &mut s, &o.out, pp, psol, pstart.max(last_end))?;
-                        finished(&mut s, &mut computed)?;
+                    if let Some(previous) = in_flight.take() {
+                        finish(&mut s, previous)?;
                     }
                     return Err(e);
                 }
             };
             let (sol, previous) = std::thread::scope(|sc| {
                 let solving = sc.spawn(|| backend.solve(&prep.problem, &progress));
-                let previous = in_flight.take().map(|(pp, psol, pstart)| {
-                    finish_batch(r, &mut s, &o.out, pp, psol, pstart.max(last_end))?;
-                    last_end = Instant::now();
-                    finished(&mut s, &mut computed)
-                });
+                let previous = in_flight.take().map(|p| finish(&mut s, p));
                 let sol = solving.join().unwrap_or_else(|_| {
                     Err(Error::Inconsistent("the backend's solve panicked".into()))
                 });
@@ -533,9 +533,8 @@ pub fn run_with(r: &Runner, o: &RunOptions, on_batch: OnBatch) -> Result<RunRepo
             solved(&s.m, b);
             in_flight = Some((prep, sol, start));
         }
-        if let Some((pp, psol, pstart)) = in_flight {
-            finish_batch(r, &mut s, &o.out, pp, psol, pstart.max(last_end))?;
-            finished(&mut s, &mut computed)?;
+        if let Some(previous) = in_flight {
+            finish(&mut s, previous)?;
         }
     } else {
         for &b in &todo {
@@ -543,8 +542,7 @@ pub fn run_with(r: &Runner, o: &RunOptions, on_batch: OnBatch) -> Result<RunRepo
             let prep = prepare_batch(r, &s, &template, b)?;
             let sol = backend.solve(&prep.problem, &progress)?;
             solved(&s.m, b);
-            finish_batch(r, &mut s, &o.out, prep, sol, start)?;
-            finished(&mut s, &mut computed)?;
+            finish(&mut s, (prep, sol, start))?;
         }
     }
     if let Some(bar) = bar {

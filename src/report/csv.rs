@@ -141,20 +141,25 @@ fn may_tie(v: f64) -> bool {
 /// Append [`format_num`]`(v)` to `out` without an intermediate string (the hot path of the
 /// ensemble's Poincaré files: a million numbers per batch at the defaults). The text is exactly
 /// Rust's `{v}` (plain decimal, shortest digits that round-trip), or `{v:e}` when that is
-/// longer than 24 characters; the digits come from `ryu` (the same shortest round-trip digits,
-/// several times faster than the formatter) and are laid out here in those two notations.
+/// longer than 24 characters (the formatter writes those); the plain digits come from `ryu`
+/// (the same shortest round-trip digits, several times faster than the formatter).
 pub fn push_num(out: &mut String, v: f64) {
     use std::fmt::Write as _;
+    let start = out.len();
     if !v.is_finite() || v == 0.0 || may_tie(v) {
         // NaN, inf, 0, -0 and the values whose shortest digits can tie: the formatter.
-        let start = out.len();
         let _ = write!(out, "{v}");
-        if out.len() - start > 24 {
-            out.truncate(start);
-            let _ = write!(out, "{v:e}");
-        }
-        return;
+    } else {
+        push_plain(out, v);
     }
+    if out.len() - start > 24 {
+        out.truncate(start);
+        let _ = write!(out, "{v:e}");
+    }
+}
+
+/// `{v}` of a finite, nonzero `v` from ryu's shortest digits.
+fn push_plain(out: &mut String, v: f64) {
     let mut buf = ryu::Buffer::new();
     let text = buf.format_finite(v).as_bytes();
     let (negative, text) = match text.split_first() {
@@ -199,52 +204,26 @@ pub fn push_num(out: &mut String, v: f64) {
     while n > 1 && digits[n - 1] == b'0' {
         n -= 1;
     }
-    let d = &digits[..n];
-    // Plain decimal, as `{v}`, into a stack buffer (at most 1 + 309 + 1 + 17 bytes: a longer
-    // text is written in scientific notation anyway).
-    let mut t = [0u8; 24 + 2];
-    let mut len = 0;
-    let mut put = |bytes: &[u8], len: &mut usize| -> bool {
-        if *len + bytes.len() > t.len() {
-            return false;
-        }
-        t[*len..*len + bytes.len()].copy_from_slice(bytes);
-        *len += bytes.len();
-        true
-    };
-    const ZEROS: [u8; 24] = [b'0'; 24];
-    let fits = (!negative || put(b"-", &mut len))
-        && if exp >= 0 {
-            let int_len = exp as usize + 1;
-            if n <= int_len {
-                int_len - n <= ZEROS.len()
-                    && put(d, &mut len)
-                    && put(&ZEROS[..int_len - n], &mut len)
-            } else {
-                put(&d[..int_len], &mut len) && put(b".", &mut len) && put(&d[int_len..], &mut len)
-            }
-        } else {
-            let z = (-exp - 1) as usize;
-            z <= ZEROS.len()
-                && put(b"0.", &mut len)
-                && put(&ZEROS[..z], &mut len)
-                && put(d, &mut len)
-        };
-    if fits && len <= 24 {
-        // ASCII digits, sign and point only.
-        out.push_str(std::str::from_utf8(&t[..len]).unwrap_or_default());
-        return;
-    }
-    // Scientific, as `{v:e}`: `-d.ddde-7`.
+    // ASCII digits only.
+    let d = std::str::from_utf8(&digits[..n]).unwrap_or_default();
     if negative {
         out.push('-');
     }
-    out.push(d[0] as char);
-    if n > 1 {
-        out.push('.');
-        out.push_str(std::str::from_utf8(&d[1..]).unwrap_or_default());
+    if exp >= 0 {
+        let int_len = exp as usize + 1;
+        if n <= int_len {
+            out.push_str(d);
+            out.extend(std::iter::repeat('0').take(int_len - n));
+        } else {
+            out.push_str(&d[..int_len]);
+            out.push('.');
+            out.push_str(&d[int_len..]);
+        }
+    } else {
+        out.push_str("0.");
+        out.extend(std::iter::repeat('0').take((-exp - 1) as usize));
+        out.push_str(d);
     }
-    let _ = write!(out, "e{exp}");
 }
 
 #[cfg(test)]
