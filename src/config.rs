@@ -862,8 +862,9 @@ impl Config {
              # Harmonics of the Fourier series when stiffness = \"fourier\".\n\
              harmonics = {}\n\
              # Dynamic model: \"study\" (one mesh stiffness, the study's model), \"pairwise\"\n\
-             # (each tooth pair with its own stiffness and profile deviation: wear and relief)\n\
-             # or \"mdof\" (the pair-wise mesh between bodies on bearings and shafts: [mdof]).\n\
+             # (each tooth pair with its own stiffness and profile deviation: wear and relief),\n\
+             # \"mdof\" (the pair-wise mesh between bodies on bearings and shafts: [mdof]) or\n\
+             # \"linear\" (the study's oscillator without backlash: the linear reference).\n\
              model = \"{}\"\n",
             num(d.load),
             num(d.damping),

@@ -5,7 +5,7 @@
 mod ensemble_common;
 use ensemble_common::*;
 use gearwear::backend::cpu::CpuBackend;
-use gearwear::dynamics::{DynamicsConfig, Precision};
+use gearwear::dynamics::{DynamicsConfig, ModelKind, Precision};
 use gearwear::ensemble::checkpoint::DirMode;
 use gearwear::ensemble::merge::merge;
 use gearwear::ensemble::param::Param;
@@ -55,7 +55,10 @@ fn spec(precision: Precision, seed: u64) -> EnsembleSpec {
         replicates: 3,
         seed,
         settings: d.settings(precision),
-        stiffness: StiffnessSource::File { series: series() },
+        stiffness: StiffnessSource::File {
+            series: series(),
+            model: ModelKind::Study,
+        },
     }
 }
 

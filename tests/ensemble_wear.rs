@@ -3,7 +3,7 @@
 //! states; one table serves every trajectory.
 
 use gearwear::config::Config;
-use gearwear::dynamics::{IntegrationSettings, StiffnessRepresentation};
+use gearwear::dynamics::{IntegrationSettings, ModelKind, StiffnessRepresentation};
 use gearwear::ensemble::inputs::GearWear;
 use gearwear::ensemble::param::Param;
 use gearwear::ensemble::spec::{EnsembleSpec, StiffnessSource};
@@ -40,6 +40,7 @@ fn sweep_states_match_the_full_wear_computation() {
         stiffness: StiffnessSource::Gear {
             representation: StiffnessRepresentation::Fourier,
             harmonics: 10,
+            model: ModelKind::Study,
         },
     };
     let w = WearStates::build(&spec, &model).unwrap();

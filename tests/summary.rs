@@ -5,8 +5,8 @@
 //!
 //! * Against the host: the same statistics computed here from the returned series (two-pass
 //!   mean and RMS, the model's `contact_forces` at each sample's node) agree to 1e-12 relative
-//!   (mean, RMS) and exactly (extremes, largest force, counts) in f64, for the study, pair-wise
-//!   (with relief) and multi-DOF models.
+//!   (mean, RMS) and exactly (extremes, largest force, counts) in f64, for every registered
+//!   model (`ModelKind::ALL`: the study, pair-wise with relief, multi-DOF and linear models).
 //! * Compact runs (`keep_series = false`) return no series and the same statistics, bit for bit.
 //! * CPU and GPU: f32 bit for bit on lavapipe; f64 within 1e-9 relative on the mean and RMS of
 //!   the periodic trajectories (lavapipe's f64 `fma` is unfused, so chaotic ones part ways).
@@ -17,9 +17,8 @@ use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::GpuOptions;
 use gearwear::backend::{Backend, EnsembleSolution, Summary, TrajectoryStatus};
 use gearwear::config::Config;
-use gearwear::dynamics::lumped::LumpedSystem;
 use gearwear::dynamics::model::pairwise::TIP_RELIEF_UM;
-use gearwear::dynamics::model::{consts_in, MdofModel, Model, PairwiseModel, SVec, StudyModel};
+use gearwear::dynamics::model::{consts_in, Model, ModelVisitor, SVec};
 use gearwear::dynamics::phase::{node_rows, phase_at};
 use gearwear::dynamics::{forcing_nodes, EnsembleProblem, ModelKind, Precision};
 use gpu_support::*;
@@ -34,22 +33,25 @@ fn problem(model: ModelKind, precision: Precision, n: usize) -> EnsembleProblem 
 fn long_problem(model: ModelKind, precision: Precision, n: usize, periods: u32) -> EnsembleProblem {
     let mut s = settings(precision, periods, periods - 40, 40);
     s.series_periods = 40;
-    let mut p = match model {
-        ModelKind::Study => load_sweep(n, s, vec![stiffness(128, 0.0), stiffness(128, 0.05)]),
-        _ => EnsembleProblem {
+    let mut p = if model.per_pair() {
+        EnsembleProblem {
             model,
             tables: vec![pair_table(128, 0.0, true), pair_table(128, 0.2, true)],
             ..load_sweep(n, s, vec![stiffness(128, 0.0), stiffness(128, 0.0)])
-        },
+        }
+    } else {
+        EnsembleProblem {
+            model,
+            ..load_sweep(n, s, vec![stiffness(128, 0.0), stiffness(128, 0.05)])
+        }
     };
-    let mdof = LumpedSystem::from_config(&Config::default())
-        .unwrap()
-        .model_params();
+    // Every model's configured parameters (the lumped system's for mdof), and a relief per
+    // trajectory where the model carries one.
+    let setup = model.setup(&Config::default()).unwrap().model_params;
     for (i, t) in p.trajectories.iter_mut().enumerate() {
-        match model {
-            ModelKind::Pairwise => t.model_params[TIP_RELIEF_UM] = 0.05 * (i % 3) as f64,
-            ModelKind::Mdof => t.model_params = mdof,
-            ModelKind::Study => {}
+        t.model_params = setup;
+        if model.sweepable().contains(&"tip_relief_um") {
+            t.model_params[TIP_RELIEF_UM] = 0.05 * (i % 3) as f64;
         }
     }
     p
@@ -97,7 +99,20 @@ fn rel(a: f64, b: f64) -> f64 {
     (a - b).abs() / b.abs().max(1e-300)
 }
 
-fn check_against_host<M: Model>(model: ModelKind) {
+/// [`check_against_host`] as a visitor: `expect_loss` unless the model has no backlash.
+struct AgainstHost;
+
+impl ModelVisitor for AgainstHost {
+    type Output = ();
+    fn visit<M: Model>(self) {
+        check_against_host::<M>(M::KIND, M::KIND != ModelKind::Linear)
+    }
+}
+
+/// The integrator's statistics of `model` against the host's; `expect_loss`: some trajectory
+/// must lose contact (every model with backlash at the light loads; the linear oscillator
+/// never separates).
+fn check_against_host<M: Model>(model: ModelKind, expect_loss: bool) {
     let p = problem(model, Precision::F64, 64);
     let sol = CpuBackend::new().solve(&p, &|_| {}).unwrap();
     let (mut lossy, mut backs) = (0, 0);
@@ -125,7 +140,11 @@ fn check_against_host<M: Model>(model: ModelKind) {
         backs += (d.back_contact_fraction > 0.0) as usize;
     }
     // The light loads lose contact (the study's light-load case does): the counts are exercised.
-    assert!(lossy > 0, "{model}: no trajectory loses contact");
+    assert_eq!(
+        lossy > 0,
+        expect_loss,
+        "{model}: {lossy} trajectories lose contact"
+    );
     println!(
         "{model}: {lossy} with contact loss, {backs} with back contact of {}",
         p.len()
@@ -134,14 +153,14 @@ fn check_against_host<M: Model>(model: ModelKind) {
 
 #[test]
 fn integrator_statistics_equal_the_hosts_from_the_series() {
-    check_against_host::<StudyModel>(ModelKind::Study);
-    check_against_host::<PairwiseModel>(ModelKind::Pairwise);
-    check_against_host::<MdofModel>(ModelKind::Mdof);
+    for &model in ModelKind::ALL {
+        model.visit(AgainstHost);
+    }
 }
 
 #[test]
 fn compact_runs_return_the_same_statistics_without_the_series() {
-    for model in ModelKind::ALL {
+    for &model in ModelKind::ALL {
         for precision in [Precision::F64, Precision::F32] {
             let full = problem(model, precision, 40);
             let mut compact = full.clone();
@@ -160,7 +179,7 @@ fn compact_runs_return_the_same_statistics_without_the_series() {
 #[test]
 fn gpu_statistics_are_the_cpus() {
     let g = gpu(GpuOptions::default());
-    for model in ModelKind::ALL {
+    for &model in ModelKind::ALL {
         let mut p = problem(model, Precision::F32, 256);
         p.settings.keep_series = false;
         let c = CpuBackend::new().solve(&p, &|_| {}).unwrap();
@@ -170,7 +189,7 @@ fn gpu_statistics_are_the_cpus() {
         assert_eq!(c.stats, d.stats, "{model}: f32 bit for bit");
     }
     let gd = gpu_f64(GpuOptions::default());
-    for model in ModelKind::ALL {
+    for &model in ModelKind::ALL {
         let p = long_problem(model, Precision::F64, 128, 600);
         let c = CpuBackend::new().solve(&p, &|_| {}).unwrap();
         let d = gd.solve(&p, &|_| {}).unwrap();

@@ -65,7 +65,10 @@ impl Workload {
             replicates: 1,
             seed: 0,
             settings: d.settings(Precision::F64),
-            stiffness: StiffnessSource::File { series: series() },
+            stiffness: StiffnessSource::File {
+                series: series(),
+                model: gearwear::dynamics::ModelKind::Study,
+            },
         };
         let problem = EnsembleProblem {
             model: ModelKind::Study,

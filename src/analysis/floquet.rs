@@ -10,10 +10,10 @@
 //! Liouville's formula gives `det Phi(nT) = exp(-2 xi n T)` exactly for the flow, a check on
 //! the integration that is reported as `det_error`.
 
-use crate::dynamics::model::{consts_in, MdofModel, Model, PairwiseModel, SVec, StudyModel};
+use crate::dynamics::model::{consts_in, with_model, Model, SVec};
 use crate::dynamics::phase::{node_rows, phase_at};
 use crate::dynamics::rk4::{rk4_step, StepSizes};
-use crate::dynamics::{forcing_nodes, EnsembleProblem, ModelKind, TrajectoryParams};
+use crate::dynamics::{forcing_nodes, EnsembleProblem, TrajectoryParams};
 use crate::error::{Error, Result};
 use nalgebra::DMatrix;
 use serde::Serialize;
@@ -66,11 +66,9 @@ pub fn floquet_multipliers(
         .ok_or_else(|| Error::invalid("stiffness_index", params.stiffness_index, "valid"))?;
     let forcing = forcing_nodes(problem.settings.steps_per_period, problem.psi_rad);
     let rows = node_rows::<f64>(table, &forcing);
-    let (m, end) = match problem.model {
-        ModelKind::Study => monodromy::<StudyModel>(problem, params, &rows, start, period)?,
-        ModelKind::Pairwise => monodromy::<PairwiseModel>(problem, params, &rows, start, period)?,
-        ModelKind::Mdof => monodromy::<MdofModel>(problem, params, &rows, start, period)?,
-    };
+    let (m, end) = with_model!(problem.model, M => {
+        monodromy::<M>(problem, params, &rows, start, period)?
+    });
     let n = m.nrows();
     let ev = m.complex_eigenvalues();
     let mut mult: Vec<[f64; 2]> = ev.iter().map(|z| [z.re, z.im]).collect();

@@ -661,7 +661,7 @@ impl ModesReport {
 /// The lumped system a model sees for `config`: the `[mdof]` section for `mdof`, rigid
 /// bearings and no shafts (the single-degree-of-freedom system) for the others.
 pub fn system_for(config: &Config, model: super::ModelKind) -> Result<LumpedSystem> {
-    if model == super::ModelKind::Mdof {
+    if model.inputs().lumped {
         LumpedSystem::from_config(config)
     } else {
         let c = Config {

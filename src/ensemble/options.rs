@@ -4,7 +4,6 @@
 //! [`EnsembleSpec`] and the wear model the runner needs. `gearwear ensemble` (fields are flags,
 //! `--load`) and the Python package (keyword arguments, `load`) both go through here.
 
-use crate::dynamics::lumped::LumpedSystem;
 use crate::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
 use crate::dynamics::{IntegrationSettings, ModelKind, Precision};
 use crate::ensemble::inputs::{PairwiseWear, ResolvedConfig};
@@ -112,23 +111,15 @@ impl EnsembleOptions {
         name: FieldName,
     ) -> Result<(StiffnessSource, Box<dyn WearModel>)> {
         let dyn_model = self.model_kind(r);
-        let per_pair = matches!(dyn_model, ModelKind::Pairwise | ModelKind::Mdof);
+        let per_pair = dyn_model.per_pair();
+        if self.stiffness.is_some() {
+            dyn_model.accept_fourier_file(&name("stiffness"), &name("model"))?;
+        }
         Ok(match &self.stiffness {
-            Some(_) if per_pair => {
-                return Err(Error::invalid(
-                    name("stiffness"),
-                    "a Fourier series",
-                    format!(
-                        "none with the {dyn_model} model: one mesh stiffness cannot give each \
-                         pair's stiffness and deviation from the gear geometry; use {} study",
-                        name("model")
-                    ),
-                ))
-            }
             None if per_pair => (
-                if dyn_model == ModelKind::Mdof {
+                if dyn_model.inputs().lumped {
                     StiffnessSource::Mdof {
-                        model_params: LumpedSystem::from_config(&r.config)?.model_params(),
+                        model_params: dyn_model.setup(&r.config)?.model_params,
                     }
                 } else {
                     StiffnessSource::Pairwise
@@ -145,6 +136,7 @@ impl EnsembleOptions {
             Some(series) => (
                 StiffnessSource::File {
                     series: series.clone(),
+                    model: dyn_model,
                 },
                 Box::new(FixedStiffness {
                     series: series.clone(),
@@ -154,6 +146,7 @@ impl EnsembleOptions {
                 StiffnessSource::Gear {
                     representation: r.dynamics.stiffness,
                     harmonics: r.dynamics.harmonics,
+                    model: dyn_model,
                 },
                 r.model.take().ok_or_else(|| {
                     Error::Inconsistent("no wear model for the configured gear pair".into())

@@ -953,6 +953,7 @@ mod tests {
                     max_error: 0.0,
                     mean_n_per_m: None,
                 },
+                model: crate::dynamics::ModelKind::Study,
             },
         };
         let mut v = [0.0; 11];

@@ -12,7 +12,7 @@
 use super::param::{Param, ParamValues};
 use super::sample::Sample;
 use super::sweep::Sweep;
-use crate::dynamics::{IntegrationSettings, StiffnessRepresentation};
+use crate::dynamics::{IntegrationSettings, ModelKind, StiffnessRepresentation};
 use crate::error::{Error, Result};
 use crate::fourier::FourierSeries;
 use serde::{Deserialize, Serialize};
@@ -31,6 +31,11 @@ pub enum StiffnessSource {
         representation: StiffnessRepresentation,
         /// Harmonics of the series.
         harmonics: usize,
+        /// The model fed this one mesh stiffness (a model whose inputs are
+        /// [`crate::dynamics::model::StiffnessInput::Mesh`]; absent from the identity for the
+        /// study's model, so its run ids are unchanged).
+        #[serde(default, skip_serializing_if = "ModelKind::is_default")]
+        model: ModelKind,
     },
     /// The configured gear pair with the pair-wise contact model (`--model pairwise`): each
     /// wear state's per-pair stiffness and deviation (wear and the configured relief as
@@ -48,6 +53,9 @@ pub enum StiffnessSource {
     File {
         /// The series read from the file (its content, not its path, identifies the run).
         series: FourierSeries,
+        /// The model fed the series (as for [`StiffnessSource::Gear`]).
+        #[serde(default, skip_serializing_if = "ModelKind::is_default")]
+        model: ModelKind,
     },
 }
 
@@ -78,11 +86,11 @@ pub struct EnsembleSpec {
 
 impl EnsembleSpec {
     /// The dynamic model the stiffness source feeds.
-    pub fn model(&self) -> crate::dynamics::ModelKind {
+    pub fn model(&self) -> ModelKind {
         match self.stiffness {
-            StiffnessSource::Pairwise => crate::dynamics::ModelKind::Pairwise,
-            StiffnessSource::Mdof { .. } => crate::dynamics::ModelKind::Mdof,
-            _ => crate::dynamics::ModelKind::Study,
+            StiffnessSource::Pairwise => ModelKind::Pairwise,
+            StiffnessSource::Mdof { .. } => ModelKind::Mdof,
+            StiffnessSource::Gear { model, .. } | StiffnessSource::File { model, .. } => model,
         }
     }
 
@@ -199,13 +207,31 @@ impl EnsembleSpec {
                 "a configured gear pair (the load per N m comes from its stiffness and backlash)",
             ));
         }
-        if self.varies(Param::TipReliefUm) && self.model() != crate::dynamics::ModelKind::Pairwise {
-            return Err(Error::invalid(
-                "--sweep/--sample tip_relief_um",
-                format!("with --model {}", self.model()),
-                "--model pairwise (the study model has one mesh stiffness and no profile \
-                 deviations; relief acts through each pair's separation)",
-            ));
+        // The parameters only some models carry per trajectory (their `Model::SWEEPABLE`).
+        for p in self
+            .varied()
+            .into_iter()
+            .filter(|p| *p == Param::TipReliefUm)
+        {
+            let model = self.model();
+            if !model.sweepable().contains(&p.name()) {
+                let takers: Vec<&str> = ModelKind::ALL
+                    .iter()
+                    .filter(|m| m.sweepable().contains(&p.name()))
+                    .map(|m| m.name())
+                    .collect();
+                return Err(Error::invalid(
+                    format!("--sweep/--sample {}", p.name()),
+                    format!("with --model {model}"),
+                    format!(
+                        "--model {} (the {model} model has no per-trajectory {}: one mesh \
+                         stiffness and no profile deviations; relief acts through each pair's \
+                         separation)",
+                        takers.join(" or "),
+                        p.name()
+                    ),
+                ));
+            }
         }
         if let StiffnessSource::File { .. } = self.stiffness {
             for p in [Param::WearCycles, Param::WearCoefficient] {
@@ -263,6 +289,7 @@ mod tests {
             stiffness: StiffnessSource::Gear {
                 representation: StiffnessRepresentation::Fourier,
                 harmonics: 10,
+                model: ModelKind::Study,
             },
         }
     }

@@ -288,6 +288,7 @@ mod tests {
             stiffness: StiffnessSource::Gear {
                 representation: StiffnessRepresentation::Fourier,
                 harmonics: 10,
+                model: crate::dynamics::ModelKind::Study,
             },
         }
     }

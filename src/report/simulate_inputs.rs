@@ -5,7 +5,6 @@
 //! accept and refuse exactly the same values with the same messages.
 
 use crate::config::Config;
-use crate::dynamics::lumped::LumpedSystem;
 use crate::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
 use crate::dynamics::{ModelKind, TrajectoryParams};
 use crate::ensemble::param::Param;
@@ -175,36 +174,15 @@ impl SimulateInputs {
             check_range(&name("wear_cycles"), c, 0.0, 1e12)?;
         }
         let model = self.model.unwrap_or(d.model);
-        let per_pair = matches!(model, ModelKind::Pairwise | ModelKind::Mdof);
-        let mut mdof_label = None;
-        if model == ModelKind::Mdof {
-            let sys = LumpedSystem::from_config(config)?;
-            params.model_params = sys.model_params();
-            mdof_label = Some(format!(
-                ", multi-DOF model (bearings {:.3e} / {:.3e} N/m, shafts: {})",
-                sys.bearing_stiffness_n_per_m[0],
-                sys.bearing_stiffness_n_per_m[1],
-                match sys.end_inertias_kg_m2 {
-                    [None, None] => "none",
-                    [Some(_), Some(_)] => "motor and load",
-                    [Some(_), None] => "motor",
-                    [None, Some(_)] => "load",
-                }
-            ));
-        }
+        let per_pair = model.per_pair();
+        let setup = model.setup(config)?;
+        params.model_params = setup.model_params;
+        let model_label = (!setup.label.is_empty()).then(|| format!(", {}", setup.label));
         let stiffness_name = name("stiffness");
+        if let StiffnessInput::Fourier { .. } = &self.stiffness {
+            model.accept_fourier_file(&stiffness_name, &name("model"))?;
+        }
         let mut stiffness = match (&self.stiffness, self.wear_cycles) {
-            (StiffnessInput::Fourier { .. }, _) if per_pair => {
-                return Err(Error::invalid(
-                    stiffness_name,
-                    "a Fourier series",
-                    format!(
-                        "none with the {model} model: one mesh stiffness cannot give each \
-                         pair's stiffness and deviation from the gear geometry; use {} study",
-                        name("model")
-                    ),
-                ))
-            }
             (StiffnessInput::Gear, cycles) if per_pair => {
                 trajectory::pairwise_stiffness(config, cycles.unwrap_or(0.0))?
                     .0
@@ -221,14 +199,15 @@ impl SimulateInputs {
                 ))
             }
             (StiffnessInput::Fourier { series, label }, None) => {
-                StiffnessCurve::from_fourier(label.clone(), series.clone())
+                StiffnessCurve::from_fourier(label.clone(), series.clone()).with_model(model)?
             }
             (StiffnessInput::Gear, cycles) => {
                 trajectory::study_stiffness(config, cycles.unwrap_or(0.0), d.stiffness, harmonics)?
                     .0
+                    .with_model(model)?
             }
         };
-        if let Some(l) = mdof_label {
+        if let Some(l) = model_label {
             stiffness.label.push_str(&l);
         }
         Ok(SimulationSpec {

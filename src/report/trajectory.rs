@@ -9,7 +9,7 @@ use crate::backend::cpu::CpuBackend;
 use crate::backend::{Backend, EnsembleSolution, TrajectoryStatus};
 use crate::config::Config;
 use crate::contact::{PairPhase, UnitTipRelief};
-use crate::dynamics::model::{consts_in, MdofModel, Model, PairwiseModel, SVec, StudyModel};
+use crate::dynamics::model::{consts_in, with_model, Model, SVec};
 use crate::dynamics::phase::{node_rows, phase_at};
 use crate::dynamics::rk4::{rk4_step, StepSizes};
 use crate::dynamics::StiffnessRepresentation;
@@ -164,6 +164,21 @@ pub fn study_stiffness(
         crate::stiffness::unworn(config)?
     };
     Ok((curve_of(&ns, cycles, representation, harmonics)?, ns))
+}
+
+/// The stiffness curve `model` integrates for `config` after `cycles` wear cycles, from what
+/// the model takes ([`crate::dynamics::model::Model::INPUTS`]): one mesh stiffness (the
+/// [`study_stiffness`] curve in the configured representation) or the per-pair tables
+/// ([`pairwise_stiffness`]), fed to `model`. The one place the commands turn a model and a
+/// wear state into tables.
+pub fn model_stiffness(config: &Config, model: ModelKind, cycles: f64) -> Result<StiffnessCurve> {
+    use crate::dynamics::model::StiffnessInput;
+    let d = &config.dynamics;
+    let curve = match model.inputs().stiffness {
+        StiffnessInput::Mesh => study_stiffness(config, cycles, d.stiffness, d.harmonics)?.0,
+        StiffnessInput::PerPair => pairwise_stiffness(config, cycles)?.0,
+    };
+    curve.with_model(model)
 }
 
 /// The pair-wise model's curve of the configured pair after `cycles` wear cycles (0: unworn):
@@ -412,11 +427,7 @@ pub fn continuation(
     periods: u32,
     every: u32,
 ) -> Vec<[f64; 3]> {
-    match problem.model {
-        ModelKind::Study => continuation_of::<StudyModel>(problem, i, start, periods, every),
-        ModelKind::Pairwise => continuation_of::<PairwiseModel>(problem, i, start, periods, every),
-        ModelKind::Mdof => continuation_of::<MdofModel>(problem, i, start, periods, every),
-    }
+    with_model!(problem.model, M => continuation_of::<M>(problem, i, start, periods, every))
 }
 
 fn continuation_of<M: Model>(

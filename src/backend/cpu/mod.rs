@@ -15,10 +15,10 @@ pub use blocked::SimdLevel;
 pub(crate) use driver::start_state;
 
 use super::{Backend, EnsembleSolution, Progress, TrajectoryStatus};
-use crate::dynamics::model::{MdofModel, Model, PairwiseModel, StudyModel};
+use crate::dynamics::model::{with_model, Model};
 use crate::dynamics::phase::node_rows;
 use crate::dynamics::rk4::Real;
-use crate::dynamics::{forcing_nodes, EnsembleProblem, IntegrationSettings, ModelKind, Precision};
+use crate::dynamics::{forcing_nodes, EnsembleProblem, IntegrationSettings, Precision};
 use crate::error::{Error, Result};
 use rayon::prelude::*;
 
@@ -195,22 +195,13 @@ fn solve_in<R: Real>(
     problem: &EnsembleProblem,
     progress: Progress,
 ) -> EnsembleSolution {
-    match problem.model {
-        ModelKind::Study => solve_model::<StudyModel, R>(path, level, problem, progress),
-        ModelKind::Pairwise => {
-            use crate::dynamics::model::pairwise::{PairwiseNoRelief, TIP_RELIEF_UM};
-            if problem
-                .trajectories
-                .iter()
-                .any(|t| t.model_params[TIP_RELIEF_UM] != 0.0)
-            {
-                solve_model::<PairwiseModel, R>(path, level, problem, progress)
-            } else {
-                solve_model::<PairwiseNoRelief, R>(path, level, problem, progress)
-            }
+    with_model!(problem.model, M => {
+        if M::lean_applies(&problem.trajectories) {
+            solve_model::<<M as Model>::Lean, R>(path, level, problem, progress)
+        } else {
+            solve_model::<M, R>(path, level, problem, progress)
         }
-        ModelKind::Mdof => solve_model::<MdofModel, R>(path, level, problem, progress),
-    }
+    })
 }
 
 fn solve_model<M: Model, R: Real>(
@@ -291,7 +282,7 @@ fn assemble(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::{IntegrationSettings, StiffnessNodes, TrajectoryParams};
+    use crate::dynamics::{IntegrationSettings, ModelKind, StiffnessNodes, TrajectoryParams};
 
     /// The driver contains a trajectory that blows up to inf/NaN (a step far outside RK4's
     /// stability region, which `EnsembleProblem::validate` refuses before any public solve, so

@@ -19,7 +19,7 @@ use self::context::GpuContext;
 use self::layout::Layout;
 use self::pipeline::{EnsemblePipeline, Variant};
 use super::{Backend, EnsembleSolution, Progress, TrajectoryStatus};
-use crate::dynamics::model::{MdofModel, PairwiseModel, StudyModel};
+use crate::dynamics::model::with_model;
 use crate::dynamics::{EnsembleProblem, ModelKind, Precision};
 use crate::error::{Error, Result};
 use std::collections::HashMap;
@@ -287,17 +287,9 @@ impl GpuBackend {
                 .initial_states
                 .as_deref()
                 .map(|v| &v[start * dim..end * dim]);
-            let packed = match problem.model {
-                ModelKind::Study => buffers::pack_trajectories::<StudyModel, T>(
-                    params, starts, &order, lanes, steps,
-                ),
-                ModelKind::Pairwise => buffers::pack_trajectories::<PairwiseModel, T>(
-                    params, starts, &order, lanes, steps,
-                ),
-                ModelKind::Mdof => {
-                    buffers::pack_trajectories::<MdofModel, T>(params, starts, &order, lanes, steps)
-                }
-            };
+            let packed = with_model!(problem.model, M => {
+                buffers::pack_trajectories::<M, T>(params, starts, &order, lanes, steps)
+            });
             let offsets = buffers::table_offsets(params, &order, steps, layout.step_vec4());
             let wg_tables = buffers::workgroup_tables(&offsets, wg, lanes);
             self.ctx.queue.write_buffer(&bufs.params, 0, &packed);

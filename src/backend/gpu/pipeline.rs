@@ -6,7 +6,7 @@
 
 use super::context::GpuContext;
 use super::layout::Layout;
-use crate::dynamics::model::{MdofModel, Model, PairwiseModel, StudyModel};
+use crate::dynamics::model::{with_model, Model};
 use crate::dynamics::{ModelKind, Precision};
 use crate::error::{Error, Result};
 
@@ -38,20 +38,12 @@ pub struct Variant {
 impl Variant {
     /// The layout of this variant's model.
     pub fn layout(&self) -> Layout {
-        match self.model {
-            ModelKind::Study => Layout::of::<StudyModel>(),
-            ModelKind::Pairwise => Layout::of::<PairwiseModel>(),
-            ModelKind::Mdof => Layout::of::<MdofModel>(),
-        }
+        with_model!(self.model, M => Layout::of::<M>())
     }
 
     /// The model's WGSL part.
     fn model_wgsl(&self) -> &'static str {
-        match self.model {
-            ModelKind::Study => StudyModel::WGSL,
-            ModelKind::Pairwise => PairwiseModel::WGSL,
-            ModelKind::Mdof => MdofModel::WGSL,
-        }
+        with_model!(self.model, M => M::WGSL)
     }
 
     /// The pipeline-overridable constants of this variant (`LYAP`, `FUSED`, `WG`).
@@ -171,6 +163,7 @@ impl EnsemblePipeline {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::model::StudyModel;
 
     #[test]
     fn generated_header_declares_the_model_records() {

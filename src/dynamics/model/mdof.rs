@@ -183,6 +183,7 @@ impl MdofModel {
 impl Model for MdofModel {
     const KIND: super::ModelKind = super::ModelKind::Mdof;
     const NAME: &'static str = "mdof";
+    const SUMMARY: &'static str = "the pair-wise mesh between gear bodies on the bearings and shafts of [mdof]";
     const TABLE_CHANNELS: &'static [&'static str] = super::PairwiseModel::TABLE_CHANNELS;
     const CONST_NAMES: &'static [&'static str] = &[
         "neg_two_xi",
@@ -215,6 +216,33 @@ impl Model for MdofModel {
         &["x", "v", "y1", "vy1", "y2", "vy2", "p1", "vp1", "p2", "vp2"];
     const WGSL: &'static str = include_str!("../../../shaders/models/mdof.wgsl");
 
+    const INPUTS: super::ModelInputs = super::ModelInputs {
+        stiffness: super::StiffnessInput::PerPair,
+        lumped: true,
+    };
+    const STIFF_MODE_HINT: &'static str =
+        " (a stiff bearing or shaft: make it rigid with inf, or softer)";
+    type Lean = Self;
+
+    /// The `[mdof]` section as the nondimensional parameters (`LumpedSystem::model_params`),
+    /// labelled with the bearing stiffnesses and the shafts present.
+    fn setup(config: &crate::config::Config) -> crate::error::Result<super::ModelSetup> {
+        let sys = crate::dynamics::lumped::LumpedSystem::from_config(config)?;
+        Ok(super::ModelSetup {
+            model_params: sys.model_params(),
+            label: format!(
+                "multi-DOF model (bearings {:.3e} / {:.3e} N/m, shafts: {})",
+                sys.bearing_stiffness_n_per_m[0],
+                sys.bearing_stiffness_n_per_m[1],
+                match sys.end_inertias_kg_m2 {
+                    [None, None] => "none",
+                    [Some(_), Some(_)] => "motor and load",
+                    [Some(_), None] => "motor",
+                    [None, Some(_)] => "load",
+                }
+            ),
+        })
+    }
     type State<T: Copy> = [T; 10];
     type Consts<T: Copy> = [T; 25];
     type Phase<T: Copy> = [T; 11];

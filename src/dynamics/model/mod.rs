@@ -13,21 +13,86 @@
 //!   last channel of a node, [`Model::Phase`]);
 //! * its right-hand side [`Model::rhs`] and tangent (Jacobian-vector product) [`Model::tangent`].
 //!
+//! * what it takes from the configuration ([`Model::INPUTS`]: one mesh stiffness or per-pair
+//!   tables, lumped bearing parameters or not) and how its parameters are built from it
+//!   ([`Model::setup`]).
+//!
 //! Everything else (the stepper, the per-period recording driver, Floquet, the CPU and GPU
-//! backends, the analysis) takes a model as a type parameter; adding a model adds one file
-//! here and one WGSL part, nothing else. [`ModelKind`] is the run-time name that selects the
-//! static type at the backend boundary.
+//! backends, the analysis, the commands) takes a model as a type parameter or asks
+//! [`ModelKind`]'s methods, which reach the model through the one dispatch point
+//! [`with_model!`]. Adding a model adds one file here, one WGSL part and one registry line
+//! ([`models!`]); `tests/model_interface.rs` checks that the toy [`LinearModel`] added this way
+//! runs on the CPU and the GPU.
 
-pub mod mdof;
-pub mod pairwise;
-pub mod study;
+/// The registry: every model, one line each (`Variant: module::Type`), in documentation order.
+/// It is the one place the program names its models: the [`ModelKind`] selector, the module
+/// declarations, the lists and the single dispatch point [`with_model!`] are generated from it.
+/// Adding a model adds its file here, its WGSL part under `shaders/models/` and one line below
+/// (docs/architecture.md, "Adding a model").
+macro_rules! models {
+    ($($cb:ident)::+ ! $args:tt) => {
+        $($cb)::+ ! { $args
+            Study: study::StudyModel,
+            Pairwise: pairwise::PairwiseModel,
+            Mdof: mdof::MdofModel,
+            Linear: linear::LinearModel,
+        }
+    };
+}
+pub(crate) use models;
 
-pub use mdof::MdofModel;
-pub use pairwise::PairwiseModel;
-pub use study::StudyModel;
+/// Generates the module declarations and [`ModelKind`] from the registry.
+macro_rules! declare_models {
+    (() $($v:ident : $m:ident :: $t:ident),* $(,)?) => {
+        $(pub mod $m; pub use $m::$t;)*
+
+        /// Which model a problem integrates: the run-time selector of a [`Model`] type, one
+        /// variant per registered model (`Model::NAME` in files and on the command line).
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+        #[serde(rename_all = "lowercase")]
+        pub enum ModelKind {
+            $(
+                #[doc = concat!("[`", stringify!($t), "`] (module `", stringify!($m), "`).")]
+                $v,
+            )*
+        }
+
+        impl ModelKind {
+            /// Every model, in documentation order (the registry's).
+            pub const ALL: &'static [ModelKind] = &[$(ModelKind::$v),*];
+        }
+    };
+}
+models!(declare_models!());
+
+/// The dispatch arms of [`with_model!`], generated from the registry.
+macro_rules! with_model_arms {
+    (($kind:expr, $M:ident, $body:expr) $($v:ident : $m:ident :: $t:ident),* $(,)?) => {
+        match $kind {
+            $(crate::dynamics::model::ModelKind::$v => {
+                #[allow(dead_code)]
+                type $M = crate::dynamics::model::$t;
+                $body
+            })*
+        }
+    };
+}
+pub(crate) use with_model_arms;
+
+/// The single dispatch point from a run-time [`ModelKind`] to the static [`Model`] type:
+/// `with_model!(kind, M => expr)` evaluates `expr` with the type alias `M` naming the model.
+/// Every generic function over models is reached through it; nothing else matches on the
+/// models.
+macro_rules! with_model {
+    ($kind:expr, $M:ident => $body:expr) => {
+        crate::dynamics::model::models!(crate::dynamics::model::with_model_arms!($kind, $M, $body))
+    };
+}
+pub(crate) use with_model;
 
 use super::params::TrajectoryParams;
 use super::rk4::Arith;
+use crate::config::Config;
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 use std::ops::{Index, IndexMut};
@@ -49,43 +114,99 @@ impl<T: Copy, const N: usize> SVec<T> for [T; N] {
     }
 }
 
-/// Which model a problem integrates (the run-time selector of a [`Model`] type).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
-#[serde(rename_all = "lowercase")]
-pub enum ModelKind {
-    /// The study's single-degree-of-freedom model: one mesh stiffness `kbar(tau)` acting on the
-    /// backlash dead zone (physics.md §5).
-    #[default]
-    Study,
-    /// The pair-wise contact model: each tooth pair in the contact zone with its own stiffness
-    /// and profile deviation (wear, relief), the unworn back flank on the other side.
-    Pairwise,
-    /// The torsional–lateral multi-degree-of-freedom model: the pair-wise mesh force between
-    /// gear bodies on bearings (optionally with clearance), optionally with motor and load
-    /// inertias on torsional shafts (`mdof`; the configuration's `[mdof]` section).
-    Mdof,
+/// Which stiffness tables a model integrates (what it accepts from the configuration).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StiffnessInput {
+    /// One mesh stiffness `kbar(tau)`: the gear pair's curve (Fourier series or exact), or a
+    /// user's Fourier file (`--stiffness FILE`).
+    Mesh,
+    /// Each tooth pair's stiffness and profile deviation from the gear geometry (the pair-wise
+    /// tables of `report::trajectory::pairwise_stiffness`); a Fourier file cannot give them.
+    PerPair,
+}
+
+/// What a model takes from the configuration besides the `[dynamics]` section.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelInputs {
+    /// The stiffness tables it integrates.
+    pub stiffness: StiffnessInput,
+    /// Whether it reads the lumped bearing and shaft parameters of the `[mdof]` section (the
+    /// others see rigid bearings and no shafts).
+    pub lumped: bool,
+}
+
+impl ModelInputs {
+    /// One mesh stiffness, no lumped parameters (the study's model).
+    pub const MESH: ModelInputs = ModelInputs {
+        stiffness: StiffnessInput::Mesh,
+        lumped: false,
+    };
+}
+
+/// The model-specific part of a trajectory built from the configuration ([`Model::setup`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelSetup {
+    /// `TrajectoryParams::model_params` of every trajectory (zeros for models without any).
+    pub model_params: [f64; super::params::MODEL_PARAMS],
+    /// A short description of the configured parameters for run headers (empty when none).
+    pub label: String,
+}
+
+impl ModelSetup {
+    /// No model parameters.
+    pub fn none() -> Self {
+        ModelSetup {
+            model_params: [0.0; super::params::MODEL_PARAMS],
+            label: String::new(),
+        }
+    }
+}
+
+/// A computation generic over the model type, run for a run-time [`ModelKind`] by
+/// [`ModelKind::visit`]: the public form of the dispatch point [`with_model!`] (for code
+/// outside the crate: tests, benches, the front ends).
+pub trait ModelVisitor {
+    /// What the computation returns.
+    type Output;
+    /// The computation for model `M`.
+    fn visit<M: Model>(self) -> Self::Output;
+}
+
+impl Default for ModelKind {
+    /// The study's model.
+    fn default() -> Self {
+        ModelKind::Study
+    }
 }
 
 impl ModelKind {
-    /// Every model, in documentation order.
-    pub const ALL: [ModelKind; 3] = [ModelKind::Study, ModelKind::Pairwise, ModelKind::Mdof];
+    /// Run `v` with this model's type.
+    pub fn visit<V: ModelVisitor>(self, v: V) -> V::Output {
+        with_model!(self, M => v.visit::<M>())
+    }
+
+    /// Whether this is the default (the study's model); for `skip_serializing_if`.
+    pub fn is_default(&self) -> bool {
+        *self == ModelKind::default()
+    }
 
     /// The name used on the command line, in files and in the run id.
     pub fn name(self) -> &'static str {
-        match self {
-            ModelKind::Study => StudyModel::NAME,
-            ModelKind::Pairwise => PairwiseModel::NAME,
-            ModelKind::Mdof => MdofModel::NAME,
+        with_model!(self, M => M::NAME)
+    }
+
+    /// The models' names, comma-separated with a final "or" (for help texts and errors).
+    pub fn names_list() -> String {
+        let names: Vec<&str> = Self::ALL.iter().map(|m| m.name()).collect();
+        match names.split_last() {
+            Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+            _ => names.join(""),
         }
     }
 
     /// State dimension `N`.
     pub fn dim(self) -> usize {
-        match self {
-            ModelKind::Study => <StudyModel as Model>::State::<f64>::LEN,
-            ModelKind::Pairwise => <PairwiseModel as Model>::State::<f64>::LEN,
-            ModelKind::Mdof => <MdofModel as Model>::State::<f64>::LEN,
-        }
+        with_model!(self, M => <M as Model>::State::<f64>::LEN)
     }
 
     /// The model's initial state of a trajectory (`x0`, `v0` and the model's rest state), as
@@ -95,38 +216,75 @@ impl ModelKind {
             let y = M::initial_state(p);
             (0..M::State::<f64>::LEN).map(|k| y[k]).collect()
         }
-        match self {
-            ModelKind::Study => of::<StudyModel>(p),
-            ModelKind::Pairwise => of::<PairwiseModel>(p),
-            ModelKind::Mdof => of::<MdofModel>(p),
-        }
+        with_model!(self, M => of::<M>(p))
+    }
+
+    /// [`Model::SUMMARY`] of this model.
+    pub fn summary(self) -> &'static str {
+        with_model!(self, M => M::SUMMARY)
     }
 
     /// Names of the state components, in state order (`x`, `v` first for every model).
     pub fn state_names(self) -> &'static [&'static str] {
-        match self {
-            ModelKind::Study => StudyModel::STATE_NAMES,
-            ModelKind::Pairwise => PairwiseModel::STATE_NAMES,
-            ModelKind::Mdof => MdofModel::STATE_NAMES,
-        }
+        with_model!(self, M => M::STATE_NAMES)
     }
 
     /// [`Model::fastest_rate`] of this model.
     pub fn fastest_rate(self, p: &TrajectoryParams, kbar_max: f64) -> f64 {
-        match self {
-            ModelKind::Study => StudyModel::fastest_rate(p, kbar_max),
-            ModelKind::Pairwise => PairwiseModel::fastest_rate(p, kbar_max),
-            ModelKind::Mdof => MdofModel::fastest_rate(p, kbar_max),
-        }
+        with_model!(self, M => M::fastest_rate(p, kbar_max))
     }
 
     /// Names of the per-table phase channels (without the forcing channel).
     pub fn table_channels(self) -> &'static [&'static str] {
-        match self {
-            ModelKind::Study => StudyModel::TABLE_CHANNELS,
-            ModelKind::Pairwise => PairwiseModel::TABLE_CHANNELS,
-            ModelKind::Mdof => MdofModel::TABLE_CHANNELS,
+        with_model!(self, M => M::TABLE_CHANNELS)
+    }
+
+    /// [`Model::INPUTS`] of this model.
+    pub fn inputs(self) -> ModelInputs {
+        with_model!(self, M => M::INPUTS)
+    }
+
+    /// Whether the model integrates per-pair tables (not one mesh stiffness).
+    pub fn per_pair(self) -> bool {
+        self.inputs().stiffness == StiffnessInput::PerPair
+    }
+
+    /// [`Model::setup`] of this model.
+    pub fn setup(self, config: &Config) -> Result<ModelSetup> {
+        with_model!(self, M => M::setup(config))
+    }
+
+    /// [`Model::SWEEPABLE`] of this model.
+    pub fn sweepable(self) -> &'static [&'static str] {
+        with_model!(self, M => M::SWEEPABLE)
+    }
+
+    /// [`Model::STIFF_MODE_HINT`] of this model.
+    pub fn stiff_mode_hint(self) -> &'static str {
+        with_model!(self, M => M::STIFF_MODE_HINT)
+    }
+
+    /// The one refusal of a user's Fourier file (`stiffness_field`) by a model that integrates
+    /// per-pair tables; `Ok` for the models that take one mesh stiffness. `model_field` names
+    /// the option that selects the model (`--model`, `model`).
+    pub fn accept_fourier_file(self, stiffness_field: &str, model_field: &str) -> Result<()> {
+        if !self.per_pair() {
+            return Ok(());
         }
+        let mesh: Vec<&str> = Self::ALL
+            .iter()
+            .filter(|m| !m.per_pair())
+            .map(|m| m.name())
+            .collect();
+        Err(Error::invalid(
+            stiffness_field,
+            "a Fourier series",
+            format!(
+                "none with the {self} model: one mesh stiffness cannot give each pair's \
+                 stiffness and deviation from the gear geometry; use {model_field} {}",
+                mesh.join(" or ")
+            ),
+        ))
     }
 }
 
@@ -134,9 +292,10 @@ impl std::str::FromStr for ModelKind {
     type Err = Error;
     fn from_str(s: &str) -> Result<Self> {
         ModelKind::ALL
-            .into_iter()
+            .iter()
+            .copied()
             .find(|m| m.name() == s)
-            .ok_or_else(|| Error::invalid("model", s, "study, pairwise or mdof"))
+            .ok_or_else(|| Error::invalid("model", s, Self::names_list()))
     }
 }
 
@@ -152,6 +311,8 @@ pub trait Model: Copy + Send + Sync + 'static {
     const KIND: ModelKind;
     /// Short name (`study`, `pairwise`).
     const NAME: &'static str;
+    /// One line on what the model is (the `--model` help lists it beside [`Model::NAME`]).
+    const SUMMARY: &'static str;
     /// Names of the channels each phase table carries for this model, in node order. The
     /// forcing cosine follows them as the last channel of every node ([`Model::Phase`]).
     const TABLE_CHANNELS: &'static [&'static str];
@@ -162,6 +323,19 @@ pub trait Model: Copy + Send + Sync + 'static {
     /// The model's WGSL part (`shaders/models/*.wgsl`): its `rhs` and `tangent`, mirroring
     /// [`Model::rhs`] and [`Model::tangent`] operation for operation.
     const WGSL: &'static str;
+    /// What the model takes from the configuration (one mesh stiffness or per-pair tables;
+    /// lumped parameters or not). Default: one mesh stiffness, nothing else.
+    const INPUTS: ModelInputs = ModelInputs::MESH;
+    /// Advice appended to the step-count refusal of [`fastest_rate_check`] when a mode is too
+    /// fast for the step (e.g. which configured stiffness to soften); empty by default.
+    const STIFF_MODE_HINT: &'static str = "";
+    /// The model parameters a trajectory may carry its own value of (`--sweep`/`--sample`
+    /// names, e.g. the pair-wise model's `tip_relief_um`); none by default.
+    const SWEEPABLE: &'static [&'static str] = &[];
+
+    /// A cheaper compilation of the same model for problems where [`Model::lean_applies`]
+    /// holds (the same bits, fewer operations; `Self` for models without one).
+    type Lean: Model;
 
     /// State vector `[T; N]`; components 0 and 1 are the headline pair `(x, x')`.
     type State<T: Copy>: SVec<T>;
@@ -172,6 +346,17 @@ pub trait Model: Copy + Send + Sync + 'static {
     /// What the right-hand side computed at a stage that the tangent reuses (for instance the
     /// dead-zone values whose sign selects the active stiffnesses).
     type Aux<T: Copy>: Copy;
+
+    /// Whether every trajectory of a problem can use [`Model::Lean`] (default: never).
+    fn lean_applies(_trajectories: &[TrajectoryParams]) -> bool {
+        false
+    }
+
+    /// The model's parameters (`TrajectoryParams::model_params`) built from the configuration,
+    /// checked, with a label for run headers. Default: none.
+    fn setup(_config: &Config) -> Result<ModelSetup> {
+        Ok(ModelSetup::none())
+    }
 
     /// The step constants of trajectory `p`, in f64 (rounded once to the working precision by
     /// the caller, component by component).
@@ -332,11 +517,7 @@ pub fn fastest_rate_check(
             sig(rate, 4),
             sig(rate / omega, 4),
             sig(omega, 4),
-            if model == ModelKind::Mdof {
-                " (a stiff bearing or shaft: make it rigid with inf, or softer)"
-            } else {
-                ""
-            }
+            model.stiff_mode_hint()
         ),
     ))
 }

@@ -78,6 +78,7 @@ pub type PairwiseNoRelief = Pairwise<false>;
 impl<const RELIEF: bool> Model for Pairwise<RELIEF> {
     const KIND: super::ModelKind = super::ModelKind::Pairwise;
     const NAME: &'static str = "pairwise";
+    const SUMMARY: &'static str = "each tooth pair with its own stiffness and profile deviation (wear and relief as geometry)";
     const TABLE_CHANNELS: &'static [&'static str] = &[
         "kbar_back",
         "kbar_0",
@@ -101,10 +102,23 @@ impl<const RELIEF: bool> Model for Pairwise<RELIEF> {
     const STATE_NAMES: &'static [&'static str] = &["x", "v"];
     const WGSL: &'static str = include_str!("../../../shaders/models/pairwise.wgsl");
 
+    const INPUTS: super::ModelInputs = super::ModelInputs {
+        stiffness: super::StiffnessInput::PerPair,
+        lumped: false,
+    };
+    const SWEEPABLE: &'static [&'static str] = &["tip_relief_um"];
+    type Lean = PairwiseNoRelief;
     type State<T: Copy> = [T; 2];
     type Consts<T: Copy> = [T; 6];
     type Phase<T: Copy> = [T; 11];
     type Aux<T: Copy> = [T; 4];
+
+    /// The lean compilation applies when no trajectory carries its own tip relief.
+    fn lean_applies(trajectories: &[TrajectoryParams]) -> bool {
+        trajectories
+            .iter()
+            .all(|t| t.model_params[TIP_RELIEF_UM] == 0.0)
+    }
 
     fn consts(p: &TrajectoryParams) -> [f64; 6] {
         let [a, b, c, d, e] = mesh_consts(p);

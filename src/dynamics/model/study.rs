@@ -45,12 +45,14 @@ pub fn mesh_consts(p: &TrajectoryParams) -> [f64; 5] {
 impl Model for StudyModel {
     const KIND: super::ModelKind = super::ModelKind::Study;
     const NAME: &'static str = "study";
+    const SUMMARY: &'static str = "one mesh stiffness on the backlash dead zone (the study's model)";
     const TABLE_CHANNELS: &'static [&'static str] = &["kbar"];
     const CONST_NAMES: &'static [&'static str] =
         &["neg_two_xi", "load", "fh_w2", "backlash", "neg_backlash"];
     const STATE_NAMES: &'static [&'static str] = &["x", "v"];
     const WGSL: &'static str = include_str!("../../../shaders/models/study.wgsl");
 
+    type Lean = Self;
     type State<T: Copy> = [T; 2];
     type Consts<T: Copy> = [T; 5];
     type Phase<T: Copy> = [T; 2];

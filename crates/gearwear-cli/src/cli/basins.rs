@@ -25,9 +25,9 @@ pub struct Args {
     /// Initial velocities x'(0) of the grid, LO:HI:N (N in [2, 4096]).
     #[arg(long, default_value = "-1:1:100", allow_hyphen_values = true)]
     pub v0: String,
-    /// Dynamic model (`study`, `pairwise` or `mdof`; default `dynamics.model`). For `mdof`
+    /// Dynamic model (default `[dynamics] model`). For a model with more coordinates (`mdof`)
     /// the grid is over the mesh deflection and its velocity.
-    #[arg(long)]
+    #[arg(long, value_parser = super::model_parser())]
     pub model: Option<ModelKind>,
     /// Mean load F_m (default `dynamics.load`).
     #[arg(long, allow_negative_numbers = true)]
@@ -188,17 +188,8 @@ struct Setup<'a> {
 impl Setup<'_> {
     /// The phase table of the model after `cycles` wear cycles.
     fn table(&self, cycles: f64) -> anyhow::Result<PhaseTable> {
-        let d = &self.config.dynamics;
         let s = self.settings.steps_per_period;
-        let curve = match self.model {
-            ModelKind::Study => {
-                trajectory::study_stiffness(self.config, cycles, d.stiffness, d.harmonics)?.0
-            }
-            ModelKind::Pairwise => trajectory::pairwise_stiffness(self.config, cycles)?.0,
-            ModelKind::Mdof => trajectory::pairwise_stiffness(self.config, cycles)?
-                .0
-                .with_model(ModelKind::Mdof)?,
-        };
+        let curve = trajectory::model_stiffness(self.config, self.model, cycles)?;
         Ok(curve.table(s)?)
     }
 
@@ -265,10 +256,7 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
         Some(n) => Param::WearCycles.check("--wear-cycles", n)?,
         None => 0.0,
     };
-    if model == ModelKind::Mdof {
-        let sys = gearwear::dynamics::lumped::LumpedSystem::from_config(&config)?;
-        base.model_params = sys.model_params();
-    }
+    base.model_params = model.setup(&config)?.model_params;
     if args.periods == 0 {
         return Err(Error::invalid(
             "--periods",

@@ -90,11 +90,9 @@ pub struct Args {
     /// trajectory instead of the configured gear pair (no wear variation then).
     #[arg(long, value_name = "FILE")]
     pub stiffness: Option<PathBuf>,
-    /// Dynamic model: `study` (one mesh stiffness, the study's model), `pairwise` (each
-    /// tooth pair with its own stiffness and profile deviation: wear cycles, the wear
-    /// coefficient and the configured relief act as geometry) or `mdof` (the pair-wise mesh
-    /// between gear bodies on the bearings and shafts of `[mdof]`). Default: `[dynamics] model`.
-    #[arg(long)]
+    /// Dynamic model (default `[dynamics] model`). With a per-pair model (`pairwise`, `mdof`)
+    /// wear cycles, the wear coefficient and the configured relief act as geometry.
+    #[arg(long, value_parser = super::model_parser())]
     pub model: Option<gearwear::dynamics::ModelKind>,
     /// cpu, gpu or auto.
     #[arg(long, value_enum, default_value_t = BackendArg::Auto)]
@@ -185,12 +183,8 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
     let mut r = gearwear::ensemble::inputs::resolve(g.config.as_deref(), file_series.is_none())?;
     let o = options(&a, file_series);
     let dyn_model = o.model_kind(&r);
-    let per_pair = matches!(
-        dyn_model,
-        gearwear::dynamics::ModelKind::Pairwise | gearwear::dynamics::ModelKind::Mdof
-    );
-    if per_pair && o.stiffness.is_some() {
-        anyhow::bail!("--stiffness FILE gives one mesh stiffness, which the {dyn_model} model cannot use (it needs each pair's stiffness and deviation from the gear geometry); use --model study");
+    if o.stiffness.is_some() {
+        dyn_model.accept_fourier_file("--stiffness", "--model")?;
     }
     let (source, model) = o.source(&mut r, &flag_name)?;
     // Flags first (a bad flag fails before any adapter is opened), then the backend; without

@@ -87,6 +87,20 @@ pub struct Global {
     pub config: Option<PathBuf>,
 }
 
+/// The `--model` value parser of every command: the registry's models, each with its summary,
+/// so that `--help` lists every model (`dynamics::model::models!`).
+pub fn model_parser() -> impl clap::builder::TypedValueParser<Value = gearwear::dynamics::ModelKind>
+{
+    use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+    use gearwear::dynamics::ModelKind;
+    PossibleValuesParser::new(
+        ModelKind::ALL
+            .iter()
+            .map(|m| PossibleValue::new(m.name()).help(m.summary())),
+    )
+    .try_map(|s| s.parse::<ModelKind>())
+}
+
 /// Parse a whole-number flag (`u64`); a negative or fractional value gets the range.
 pub fn whole_u64(s: &str) -> Result<u64, String> {
     s.trim()

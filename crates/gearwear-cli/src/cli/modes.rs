@@ -12,10 +12,10 @@ use std::path::PathBuf;
 /// Flags of `gearwear modes`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Model: `mdof` (bearings, shafts and inertias of the `[mdof]` section) or `study` /
-    /// `pairwise` (rigid bearings, no shafts: the single-DOF natural frequency). Default:
-    /// `[dynamics] model`.
-    #[arg(long)]
+    /// Model (default `[dynamics] model`): a model with lumped parameters (`mdof`) has the
+    /// bearings, shafts and inertias of `[mdof]`; the others rigid bearings and no shafts (the
+    /// single-DOF natural frequency).
+    #[arg(long, value_parser = super::model_parser())]
     pub model: Option<ModelKind>,
     /// Mesh harmonics in the Campbell table (1 to 20).
     #[arg(long, default_value_t = 5)]

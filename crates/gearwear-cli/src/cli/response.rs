@@ -32,8 +32,8 @@ pub struct Args {
     /// Wear cycles of the chains, comma-separated (default: 0, unworn).
     #[arg(long, value_delimiter = ',', allow_negative_numbers = true)]
     pub wear_cycles: Vec<f64>,
-    /// Dynamic model: `study`, `pairwise` or `mdof` (default `dynamics.model`).
-    #[arg(long)]
+    /// Dynamic model (default `[dynamics] model`).
+    #[arg(long, value_parser = super::model_parser())]
     pub model: Option<ModelKind>,
     /// Mesh periods integrated at each value, from the state the previous value ended in.
     #[arg(long, default_value_t = 200)]
@@ -128,21 +128,12 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     }
     let mut tables = Vec::new();
     for &n in &cycles {
-        let curve = match model {
-            ModelKind::Study => {
-                trajectory::study_stiffness(&config, n, d.stiffness, d.harmonics)?.0
-            }
-            // The multi-DOF model reads the pair-wise tables; its chains carry the whole
-            // state (gear rotations, bearing translations, shafts) from value to value.
-            ModelKind::Pairwise | ModelKind::Mdof => trajectory::pairwise_stiffness(&config, n)?.0,
-        };
+        // The multi-DOF model reads the pair-wise tables; its chains carry the whole state
+        // (gear rotations, bearing translations, shafts) from value to value.
+        let curve = trajectory::model_stiffness(&config, model, n)?;
         tables.push(curve.table(s)?);
     }
-    let model_params = if model == ModelKind::Mdof {
-        gearwear::dynamics::lumped::LumpedSystem::from_config(&config)?.model_params()
-    } else {
-        [0.0; gearwear::dynamics::params::MODEL_PARAMS]
-    };
+    let model_params = model.setup(&config)?.model_params;
     let mut chains = Vec::new();
     for &load in &loads {
         for k in 0..cycles.len() {

@@ -54,11 +54,8 @@ pub struct Args {
     /// the gear physics (then --wear-cycles is not allowed).
     #[arg(long, value_name = "FILE")]
     pub stiffness: Option<PathBuf>,
-    /// Dynamic model: `study` (one mesh stiffness on the backlash, the study's model),
-    /// `pairwise` (each tooth pair with its own stiffness and profile deviation from wear and
-    /// the configured relief; the exact tabulated curves) or `mdof` (the pair-wise mesh between
-    /// gear bodies on the bearings and shafts of `[mdof]`). Default: `[dynamics] model`.
-    #[arg(long)]
+    /// Dynamic model (default `[dynamics] model`).
+    #[arg(long, value_parser = super::model_parser())]
     pub model: Option<gearwear::dynamics::ModelKind>,
     /// Rerun with 2S steps per period and report whether the class or period changes.
     #[arg(long)]
@@ -89,12 +86,8 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     };
     let config = Config::load(g.config.as_deref())?;
     let model = args.model.unwrap_or(config.dynamics.model);
-    let per_pair = matches!(
-        model,
-        gearwear::dynamics::ModelKind::Pairwise | gearwear::dynamics::ModelKind::Mdof
-    );
-    if args.stiffness.is_some() && per_pair {
-        anyhow::bail!("--stiffness FILE gives one mesh stiffness, which the {model} model cannot use (it needs each pair's stiffness and deviation from the gear geometry); use --model study")
+    if args.stiffness.is_some() {
+        model.accept_fourier_file("--stiffness", "--model")?;
     }
     if args.stiffness.is_some() && args.wear_cycles.is_some() {
         anyhow::bail!("--stiffness FILE and --wear-cycles N exclude each other (a file's stiffness has no wear model)")
