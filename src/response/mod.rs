@@ -19,6 +19,9 @@
 //! a smooth response between samples is underestimated by at most `1 - cos(pi / ssp)`
 //! (0.12 % at 64 samples per period, the default).
 
+pub mod runup;
+pub mod runup_profile;
+
 use crate::analysis::{classify, Regime};
 use crate::backend::{Backend, EnsembleSolution, TrajectoryStatus};
 use crate::dynamics::TrajectoryParams;
