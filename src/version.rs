@@ -15,6 +15,9 @@ pub const SIMULATE_SUMMARY_FORMAT: &str = "gearwear-simulate-summary/1";
 /// Format tag of `gearwear response`'s `response.json` and `--json` (their `format` field).
 pub const RESPONSE_FORMAT: &str = "gearwear-response/1";
 
+/// Format tag of `gearwear runup`'s `runup.json` and `--json` (their `format` field).
+pub const RUNUP_FORMAT: &str = "gearwear-runup/1";
+
 /// Format tag of `gearwear basins`' `basins.json` and `--json` (their `format` field).
 pub const BASINS_FORMAT: &str = "gearwear-basins/1";
 
@@ -68,6 +71,11 @@ pub const FORMAT_VERSIONS: &[FormatVersion] = &[
     FormatVersion {
         output: "response response.json and --json",
         tag: RESPONSE_FORMAT,
+        carried_in: "`format`",
+    },
+    FormatVersion {
+        output: "runup runup.json and --json",
+        tag: RUNUP_FORMAT,
         carried_in: "`format`",
     },
     FormatVersion {

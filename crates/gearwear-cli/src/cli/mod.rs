@@ -15,6 +15,7 @@ mod modes;
 mod nondim;
 mod reproduce;
 mod response;
+mod runup;
 mod simulate;
 mod stiffness;
 mod tribology;
@@ -60,6 +61,10 @@ pub enum Command {
     /// Frequency-response curves: sweep w_h (or the load, the damping) up and down carrying
     /// the state, with jumps and the hysteresis band.
     Response(Box<response::Args>),
+    /// Run-up and coast-down through the resonances: the speed ramps (linear or a CSV
+    /// profile), the phase is the integral of the mesh frequency; envelope, RMS, dynamic
+    /// factor and contact loss per window against the speed, the jumps, beside `response`.
+    Runup(Box<runup::Args>),
     /// Basins of attraction over a grid of initial states: the attractors, their basin
     /// fractions, the basin image, and the fractions continued against wear or load.
     Basins(Box<basins::Args>),
@@ -162,6 +167,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Reproduce(a) => reproduce::run(a, &g),
         Command::Ensemble(a) => ensemble::run(*a, &g),
         Command::Response(a) => response::run(*a, &g),
+        Command::Runup(a) => runup::run(*a, &g),
         Command::Basins(a) => basins::run(*a, &g),
         Command::Merge(a) => merge::run(a, &g),
         Command::Nondim(a) => nondim::run(a, &g),
