@@ -9,7 +9,11 @@
 //! * A slow ramp's envelope converges to the stationary branch of `response` (heavy load,
 //!   one periodic-1 branch between w_h 0.75 and 1), the error about halving with the rate.
 //! * Light load (F_m = 0.04): the up sweep of `response` jumps to the upper branch at
-//!   w_h ~ 0.955; a ramp passes that jump later the faster it is (delayed bifurcation).
+//!   w_h ~ 0.955; a ramp passes that jump later the faster it is (delayed bifurcation); a
+//!   coast-down falls below the stationary down sweep's jump (0.83 -> 0.82).
+//! * Linear interpolation of a table: the error at the midpoints is the analytic one for a
+//!   cosine (1e-12), and a ramp on a tabulated series agrees with the series itself.
+//! * Bad profiles, CSV rows and windows are refused naming the field, row and column.
 
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::Backend;
@@ -316,4 +320,120 @@ fn a_fast_ramp_jumps_later_than_a_slow_one_and_the_stationary_sweep() {
     assert!(jumps[0] > w_before && jumps[0] <= w_after, "{jumps:?}");
     assert!(jumps[0] < jumps[1] && jumps[1] < jumps[2], "{jumps:?}");
     assert!(jumps[2] - jumps[0] > 0.005, "{jumps:?}");
+}
+
+#[test]
+fn linear_interpolation_error_is_the_analytic_one_for_a_cosine() {
+    // kbar(Y) = 1 + a cos(2 pi Y) on n nodes: the chord between nodes Y_i, Y_i+1 at the
+    // midpoint is 1 + a cos(2 pi Y_mid) cos(pi / n), so the error there is
+    // a cos(2 pi Y_mid) (cos(pi / n) - 1), Y_mid = (i + 1/2) / n: largest
+    // a (1 - cos(pi / n)) cos(pi / n) (the midpoint nearest Y = 0), mean
+    // a (1 - cos(pi / n)) mean_i |cos(2 pi Y_mid)|.
+    let a = 0.3;
+    let f = move |y: f64| vec![1.0 + a * (TAU * y).cos()];
+    let coarse = PhaseTable::from_fn(32, &["kbar"], f).unwrap();
+    let fine = PhaseTable::from_fn(64, &["kbar"], f).unwrap();
+    let e = gearwear::response::runup::interpolation_error(&coarse, &fine).unwrap();
+    let n = 64.0;
+    let c = (std::f64::consts::PI / n).cos();
+    let max = a * (1.0 - c) * c;
+    assert!((e.max_abs - max).abs() < 1e-12, "{e:?} {max}");
+    assert!((e.max_abs_mesh_stiffness - max).abs() < 1e-12, "{e:?}");
+    let mean_cos = (0..64)
+        .map(|i| (TAU * (i as f64 + 0.5) / n).cos().abs())
+        .sum::<f64>()
+        / n;
+    let mean = a * (1.0 - c) * mean_cos;
+    assert!((e.mean_abs - mean).abs() < 1e-12, "{e:?} {mean}");
+    // A ramp on the tabulated series (8 x the nodes, interpolated) against the series
+    // evaluated exactly at every phase: the envelopes agree to 1e-5 (measured 1.2e-6).
+    let curve = study_curve();
+    let profile = SpeedProfile::linear(0.8, 1.0, 300.0 * TAU / 0.9).unwrap();
+    let exact = runup(&spec(exact_of(&curve), 0.08, profile.clone())).unwrap();
+    let table = runup(&spec(
+        PhaseCurve::Table(curve.table(8 * S).unwrap()),
+        0.08,
+        profile,
+    ))
+    .unwrap();
+    assert_eq!(exact.windows.len(), table.windows.len());
+    let d = exact
+        .windows
+        .iter()
+        .zip(&table.windows)
+        .map(|(x, y)| (x.peak_to_peak() - y.peak_to_peak()).abs())
+        .fold(0.0, f64::max);
+    eprintln!("largest p-p difference, table against exact: {d:.3e}");
+    assert!(d < 1e-5, "{d}");
+}
+
+#[test]
+fn a_coast_down_jumps_later_than_the_stationary_down_sweep() {
+    // Light load, 1.02 -> 0.80 over 1000 periods: the stationary down sweep falls between
+    // 0.83 and 0.82 (docs/runup.md); the ramp's envelope falls below 0.82 (measured 0.813).
+    let t = 2.0 * 1000.0 * TAU / 1.82;
+    let mut sp = spec(
+        exact_of(&study_curve()),
+        0.04,
+        SpeedProfile::linear(0.80, 1.02, t).unwrap().reversed(),
+    );
+    sp.settle_periods = 300;
+    let run = runup(&sp).unwrap();
+    let fall = run
+        .jumps
+        .iter()
+        .rfind(|j| j.peak_to_peak_after < j.peak_to_peak_before - 0.25)
+        .unwrap_or_else(|| panic!("{:?}", run.jumps));
+    eprintln!("coast-down falls at {}", fall.omega);
+    assert!(fall.omega < 0.82 && fall.omega > 0.80, "{fall:?}");
+}
+
+#[test]
+fn bad_profiles_and_windows_are_refused_naming_the_field() {
+    use gearwear::response::runup_profile::parse_profile_csv;
+    let msg = |e: gearwear::Error| e.to_string();
+    let e = msg(SpeedProfile::new(vec![0.0, 1.0, 1.0], vec![1.0, 1.0, 1.0]).unwrap_err());
+    assert!(e.contains("time[2]") && e.contains("> time[1]"), "{e}");
+    let e = msg(SpeedProfile::new(vec![0.0, 1.0], vec![1.0, f64::NAN]).unwrap_err());
+    assert!(e.contains("w_h[1]") && e.contains("NaN"), "{e}");
+    let e = msg(SpeedProfile::linear(0.9, 1.0, 0.0).unwrap_err());
+    assert!(e.contains("duration") && e.contains("> 0"), "{e}");
+    let e = msg(parse_profile_csv("time_s,driven_speed_rpm\n0,100\n1,-5\n", "p.csv").unwrap_err());
+    assert!(
+        e.contains("p.csv row 2, driven_speed_rpm") && e.contains("-5"),
+        "{e}"
+    );
+    let e = msg(parse_profile_csv("time_s,driven_speed_rpm\n0,100\n0,200\n", "p.csv").unwrap_err());
+    assert!(
+        e.contains("row 2, time_s") && e.contains("strictly increasing"),
+        "{e}"
+    );
+    let e =
+        msg(parse_profile_csv("time_s,driven_speed_rpm\n0,100\ninf,200\n", "p.csv").unwrap_err());
+    assert!(e.contains("row 2, time_s") && e.contains("finite"), "{e}");
+    let ok = parse_profile_csv(
+        "# a comment\ntime_s,driven_speed_rpm,torque_nm\n0,100,5\n1.5,200,6\n",
+        "p.csv",
+    )
+    .unwrap();
+    assert_eq!(ok, vec![[0.0, 100.0], [1.5, 200.0]]);
+    let mut sp = spec(
+        exact_of(&study_curve()),
+        0.08,
+        SpeedProfile::linear(0.9, 1.0, 100.0).unwrap(),
+    );
+    sp.window_periods = 0;
+    assert!(msg(runup(&sp).unwrap_err()).contains("--window-periods"));
+    (sp.window_periods, sp.hop_periods) = (4, 5);
+    assert!(msg(runup(&sp).unwrap_err()).contains("--hop-periods"));
+    sp.hop_periods = 2;
+    sp.model = ModelKind::Mdof;
+    assert!(msg(runup(&sp).unwrap_err()).contains("not yet"));
+    // A pair-wise table given to the study model is refused, not misread.
+    sp.model = ModelKind::Study;
+    let pw = trajectory::pairwise_stiffness(&Config::default(), 0.0)
+        .unwrap()
+        .0;
+    sp.curve = PhaseCurve::Table(pw.table(S).unwrap());
+    assert!(runup(&sp).is_err());
 }

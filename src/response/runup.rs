@@ -173,6 +173,13 @@ pub struct RunupRun {
 impl RunupSpec {
     /// Check everything, naming the field.
     pub fn validate(&self) -> Result<()> {
+        if self.model == ModelKind::Mdof {
+            return Err(Error::invalid(
+                "--model",
+                "mdof",
+                "study or pairwise (the multi-DOF model's run-up is not yet built, issue 22)",
+            ));
+        }
         check_steps(self.steps_per_period)?;
         for (name, v) in [
             ("--window-periods", self.window_periods),
@@ -282,11 +289,7 @@ pub fn runup(spec: &RunupSpec) -> Result<RunupRun> {
     match spec.model {
         ModelKind::Study => run::<StudyModel>(spec),
         ModelKind::Pairwise => run::<PairwiseModel>(spec),
-        ModelKind::Mdof => Err(Error::invalid(
-            "--model",
-            "mdof",
-            "study or pairwise (the multi-DOF model's run-up is not yet built, issue 22)",
-        )),
+        ModelKind::Mdof => unreachable!("refused by validate"),
     }
 }
 
