@@ -427,8 +427,9 @@ fn bad_profiles_and_windows_are_refused_naming_the_field() {
     (sp.window_periods, sp.hop_periods) = (4, 5);
     assert!(msg(runup(&sp).unwrap_err()).contains("--hop-periods"));
     sp.hop_periods = 2;
+    // The study's one-channel curve given to a per-pair model is refused (its channels).
     sp.model = ModelKind::Mdof;
-    assert!(msg(runup(&sp).unwrap_err()).contains("not yet"));
+    assert!(runup(&sp).is_err());
     // A pair-wise table given to the study model is refused, not misread.
     sp.model = ModelKind::Study;
     let pw = trajectory::pairwise_stiffness(&Config::default(), 0.0)

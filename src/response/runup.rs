@@ -36,9 +36,7 @@
 //! are steps of the envelope ([`find_jumps`]).
 
 use super::runup_profile::SpeedProfile;
-use crate::dynamics::model::{
-    consts_in, fastest_rate_check, Model, ModelKind, PairwiseModel, SVec, StudyModel,
-};
+use crate::dynamics::model::{consts_in, fastest_rate_check, Model, ModelKind, SVec};
 use crate::dynamics::nodes::check_steps;
 use crate::dynamics::phase::PhaseTable;
 use crate::dynamics::rk4::{rk4_step, StepSizes};
@@ -173,13 +171,6 @@ pub struct RunupRun {
 impl RunupSpec {
     /// Check everything, naming the field.
     pub fn validate(&self) -> Result<()> {
-        if self.model == ModelKind::Mdof {
-            return Err(Error::invalid(
-                "--model",
-                "mdof",
-                "study or pairwise (the multi-DOF model's run-up is not yet built, issue 22)",
-            ));
-        }
         check_steps(self.steps_per_period)?;
         for (name, v) in [
             ("--window-periods", self.window_periods),
@@ -286,11 +277,7 @@ impl RunupSpec {
 /// Integrate one ramp of `spec` on the CPU in f64.
 pub fn runup(spec: &RunupSpec) -> Result<RunupRun> {
     spec.validate()?;
-    match spec.model {
-        ModelKind::Study => run::<StudyModel>(spec),
-        ModelKind::Pairwise => run::<PairwiseModel>(spec),
-        ModelKind::Mdof => unreachable!("refused by validate"),
-    }
+    crate::dynamics::model::with_model!(spec.model, M => run::<M>(spec))
 }
 
 /// Where node `k` is: its time, its phase in node units (unwrapped and in `[0, 2S)`) and `w_h`.

@@ -6,7 +6,9 @@
 use assert_cmd::Command;
 
 const MODELS: [&str; 4] = ["study", "pairwise", "mdof", "linear"];
-const COMMANDS: [&str; 5] = ["simulate", "ensemble", "response", "basins", "modes"];
+const COMMANDS: [&str; 6] = [
+    "simulate", "ensemble", "response", "basins", "modes", "runup",
+];
 
 fn gearwear() -> Command {
     Command::cargo_bin("gearwear").unwrap()
@@ -38,7 +40,7 @@ fn every_model_command_lists_every_model() {
 fn the_toy_model_runs_in_every_command() {
     let dir = tempfile::tempdir().unwrap();
     let out_dir = |name: &str| dir.path().join(name).to_string_lossy().into_owned();
-    let runs: [Vec<String>; 5] = [
+    let runs: [Vec<String>; 6] = [
         [
             "simulate",
             "--model",
@@ -99,6 +101,23 @@ fn the_toy_model_runs_in_every_command() {
         .chain(["--out".into(), out_dir("bas")])
         .collect(),
         ["modes", "--model", "linear"].map(String::from).to_vec(),
+        [
+            "runup",
+            "--model",
+            "linear",
+            "--from-rpm",
+            "500",
+            "--to-rpm",
+            "600",
+            "--over-periods",
+            "300",
+            "--stationary",
+            "0",
+        ]
+        .map(String::from)
+        .into_iter()
+        .chain(["--out".into(), out_dir("run")])
+        .collect(),
     ];
     for args in runs {
         let out = gearwear().args(&args).output().unwrap();

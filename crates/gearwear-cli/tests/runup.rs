@@ -87,19 +87,6 @@ fn bad_speeds_and_durations_are_refused_naming_the_flag() {
             "600",
             "--over",
             "1",
-            "--model",
-            "mdof",
-        ]),
-        &["--model", "not yet"],
-    );
-    refused(
-        &with(&[
-            "--from-rpm",
-            "500",
-            "--to-rpm",
-            "600",
-            "--over",
-            "1",
             "--direction",
             "sideways",
         ]),

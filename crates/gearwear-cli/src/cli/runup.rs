@@ -47,8 +47,8 @@ pub struct Args {
     /// time) or `both`.
     #[arg(long, default_value = "both")]
     pub direction: String,
-    /// Dynamic model: `study` or `pairwise` (default `dynamics.model`).
-    #[arg(long)]
+    /// Dynamic model (default `[dynamics] model`).
+    #[arg(long, value_parser = super::model_parser())]
     pub model: Option<ModelKind>,
     /// Mean load F_m (default `dynamics.load`).
     #[arg(long, allow_negative_numbers = true)]
@@ -104,18 +104,11 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     let d = &config.dynamics;
     check_backend(&args.backend)?;
     let model = args.model.unwrap_or(d.model);
-    if model == ModelKind::Mdof {
-        return Err(Error::invalid(
-            "--model",
-            "mdof",
-            "study or pairwise (the multi-DOF model's run-up is not yet built, issue 22)",
-        )
-        .into());
-    }
     let scale = SpeedScale::from_config(&config)?;
     let ramps = ramps(&args, &scale)?;
     let params = TrajectoryParams {
         load: args.load.unwrap_or(d.load),
+        model_params: model.setup(&config)?.model_params,
         ..d.params()
     };
     params.validate(1)?;
@@ -347,17 +340,14 @@ fn phase_curve(
         )
         .into());
     }
-    let curve: StiffnessCurve = match model {
-        ModelKind::Study => {
-            let c =
-                trajectory::study_stiffness(config, args.wear_cycles, d.stiffness, d.harmonics)?.0;
-            if d.stiffness == StiffnessRepresentation::Fourier {
-                return Ok((PhaseCurve::Exact(Arc::new(move |y| vec![c.eval(y)])), None));
-            }
-            c
-        }
-        _ => trajectory::pairwise_stiffness(config, args.wear_cycles)?.0,
-    };
+    let curve: StiffnessCurve = trajectory::model_stiffness(config, model, args.wear_cycles)?;
+    // One mesh stiffness as a Fourier series: evaluated exactly at every phase.
+    if !model.per_pair() && d.stiffness == StiffnessRepresentation::Fourier {
+        return Ok((
+            PhaseCurve::Exact(Arc::new(move |y| vec![curve.eval(y)])),
+            None,
+        ));
+    }
     let s = d.steps_per_period;
     let s_tab = s
         .checked_mul(ov)
@@ -408,12 +398,7 @@ fn stationary_spec(
             (a.min(l), b.max(h))
         });
     let d = &config.dynamics;
-    let curve = match model {
-        ModelKind::Study => {
-            trajectory::study_stiffness(config, args.wear_cycles, d.stiffness, d.harmonics)?.0
-        }
-        _ => trajectory::pairwise_stiffness(config, args.wear_cycles)?.0,
-    };
+    let curve = trajectory::model_stiffness(config, model, args.wear_cycles)?;
     let s = d.steps_per_period;
     let mut settings = recording_settings(s, 200, 120);
     settings.series_samples_per_period = if s % 64 == 0 { 64 } else { s };
