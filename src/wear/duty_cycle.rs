@@ -123,7 +123,7 @@ pub fn total_cycles(config: &Config, duty: &DutyCycleConfig, cycles: Option<f64>
 
 /// The `sequence` segments over `cycles`: `(end cycles, bin index)`, ascending, zero-length
 /// bins left out, the last ending on `cycles` exactly.
-fn sequence_segments(shares: &[f64], repeat: u64, cycles: f64) -> Vec<(f64, usize)> {
+pub(crate) fn sequence_segments(shares: &[f64], repeat: u64, cycles: f64) -> Vec<(f64, usize)> {
     let pass = cycles / repeat as f64;
     let mut out: Vec<(f64, usize)> = Vec::new();
     for r in 0..repeat {

@@ -209,7 +209,7 @@ impl Ctx<'_> {
     }
 }
 
-fn label(e: &Evaluation) -> String {
+pub(crate) fn label(e: &Evaluation) -> String {
     class_label(&e.report.class, e.report.period)
 }
 
@@ -394,8 +394,45 @@ impl Ctx<'_> {
         to: &str,
         stats: &mut StepStats,
     ) -> Result<Vec<Transition>> {
-        let n0 = state.cycles;
-        let floor = RESOLUTION_FLOOR_OF_RUN * self.cycles;
+        let bracket = Bracket {
+            n0: state.cycles,
+            h,
+            resolution: self.spec.regime_resolution,
+            floor: RESOLUTION_FLOOR_OF_RUN * self.cycles,
+        };
+        bracket.locate(start, from, to, stats, &mut |t, lo_start, stats| {
+            let y = self.dense(state, k, h, t, lo_start);
+            self.eval(&y, stats)
+        })
+    }
+}
+
+/// One solve of a step's dense output at `t` cycles into it, from the dynamic state given.
+pub(crate) type BisectionEval<'a> =
+    dyn FnMut(f64, [f64; 2], &mut StepStats) -> Result<Evaluation> + 'a;
+
+/// One accepted step's bisection setting: it starts at `n0` cycles and is `h` long; brackets
+/// end at `max(resolution cycles_high, floor)` cycles.
+pub(crate) struct Bracket {
+    pub n0: f64,
+    pub h: f64,
+    pub resolution: f64,
+    pub floor: f64,
+}
+
+impl Bracket {
+    /// The transitions inside the step from class `from` at its start (the dynamics from
+    /// `start`) to `to` at its end. `eval(t, lo_start, stats)` is one solve of the dense output
+    /// at `t` in `[0, h]` from the dynamic state `lo_start` (the lower end's).
+    pub(crate) fn locate(
+        &self,
+        start: [f64; 2],
+        from: &str,
+        to: &str,
+        stats: &mut StepStats,
+        eval: &mut BisectionEval<'_>,
+    ) -> Result<Vec<Transition>> {
+        let (n0, h) = (self.n0, self.h);
         let mut out = Vec::new();
         let (mut lo, mut lo_start, mut cur) = (0.0, start, from.to_string());
         while cur != to {
@@ -404,10 +441,9 @@ impl Ctx<'_> {
                 break;
             }
             let (mut hi, mut hi_start, mut next) = (h, None, to.to_string());
-            while hi - lo > (self.spec.regime_resolution * (n0 + hi)).max(floor) {
+            while hi - lo > (self.resolution * (n0 + hi)).max(self.floor) {
                 let mid = 0.5 * (lo + hi);
-                let y = self.dense(state, k, h, mid, lo_start);
-                let e = self.eval(&y, stats)?;
+                let e = eval(mid, lo_start, stats)?;
                 stats.bisection_evaluations += 1;
                 let fin = e.final_state.unwrap_or(lo_start);
                 if label(&e) == cur {
@@ -431,7 +467,7 @@ impl Ctx<'_> {
     }
 }
 
-fn is_worn_through(e: &Error) -> bool {
+pub(crate) fn is_worn_through(e: &Error) -> bool {
     matches!(e, Error::Numerical(m) if m.contains("worn the"))
 }
 
@@ -530,7 +566,7 @@ pub struct AdaptiveReport {
 }
 
 /// The classes met in order (consecutive repeats removed; bands as their ends).
-fn sequence(first: &str, ts: &[Transition]) -> Vec<String> {
+pub(crate) fn sequence(first: &str, ts: &[Transition]) -> Vec<String> {
     let mut v = vec![first.to_string()];
     for t in ts {
         if v.last() != Some(&t.to) {
@@ -634,8 +670,6 @@ pub fn run(
         converged_percent,
         verdict,
     };
-    let p = &spec.params;
-    let steps = dynamic.stats.accepted.max(1);
     Ok(super::DynamicWearResult {
         profiles: super::Profiles {
             quasi_static: lp.profiles(&quasi.state),
@@ -644,29 +678,16 @@ pub fn run(
         },
         convergence: None,
         wear_coefficient_m2_per_n: kw,
-        parameters: super::DynamicParameters {
-            cycles: spec.cycles,
-            blocks: steps,
-            block_cycles: spec.cycles / steps as f64,
-            load: p.load,
-            damping: p.damping,
-            fh: p.fh,
-            omega: p.omega,
-            backlash: p.backlash,
-            psi_rad: spec.psi_rad,
-            initial_state: [p.x0, p.v0],
-            steps_per_period: settings.steps_per_period,
-            periods: settings.periods,
-            transient: settings.transient,
-            series_periods: settings.series_periods,
-            samples_per_period: config.stiffness.samples_per_period,
-            normal_force_n: lp.pair().normal_force_n,
-            fast_stiffness_bound: FAST_STIFFNESS_RELATIVE_BOUND,
-            fast_stiffness_max_relative_error: dynamic
+        parameters: super::DynamicParameters::of(
+            config,
+            &lp,
+            spec,
+            &settings,
+            dynamic.stats.accepted.max(1),
+            dynamic
                 .fast_stiffness_max_relative_error
                 .max(quasi.fast_stiffness_max_relative_error),
-            source: ForceSource::Dynamic,
-        },
+        ),
         blocks: dynamic.blocks,
         quasi_static_blocks: quasi.blocks,
         static_contact_blocks: stat.blocks,

@@ -34,6 +34,7 @@
 //! is [`super::run_history`] with `K` updates, up to the fast stiffness path's rounding.
 
 pub mod adaptive;
+pub mod duty;
 pub mod stiffness;
 
 pub use stiffness::{WornStiffness, FAST_STIFFNESS_RELATIVE_BOUND};
@@ -945,28 +946,9 @@ impl WearLoop {
         backend: &dyn Backend,
     ) -> Result<Evaluation> {
         let lp = self;
-        let force_n = lp.pair.normal_force_n;
         let mut final_state = None;
-        let max_um = 1e6
-            * state
-                .driving_depth_m
-                .iter()
-                .chain(&state.driven_depth_m)
-                .copied()
-                .fold(0.0, f64::max);
-        let contact = lp.contact(worn, force_n)?;
-        let mut report = BlockReport {
-            cycles: state.cycles,
-            ste_peak_to_peak_um: 1e6 * contact.ste_peak_to_peak_m(),
-            stiffness_reduction_percent: lp.reduction_percent(worn),
-            class: QUASI_STATIC.into(),
-            period: None,
-            lyapunov_per_period: None,
-            dynamic_factor: 1.0,
-            contact_loss_fraction: 0.0,
-            back_contact_fraction: 0.0,
-            max_wear_depth_um: max_um,
-        };
+        let contact = lp.contact(worn, lp.pair.normal_force_n)?;
+        let mut report = lp.static_report(worn, state, &contact);
         let shares = match source {
             ForceSource::QuasiStatic => lp.quasi_static_shares(worn),
             ForceSource::Contact => lp.contact_shares(&contact),
@@ -987,12 +969,7 @@ impl WearLoop {
                 problem.validate()?;
                 let sol = backend.solve(&problem, &|_| {})?;
                 let f = lp.forces(&problem, &sol, 0)?;
-                report.class = f.class.map_or(QUASI_STATIC.into(), |c| c.to_string());
-                report.period = f.period;
-                report.lyapunov_per_period = f.lyapunov_per_period;
-                report.dynamic_factor = f.dynamic_factor;
-                report.contact_loss_fraction = f.contact_loss_fraction;
-                report.back_contact_fraction = f.back_contact_fraction;
+                report.take_dynamics(&f);
                 final_state = Some(f.final_state);
                 lp.dynamic_shares(&f, params.load)
             }
@@ -1002,6 +979,51 @@ impl WearLoop {
             report,
             final_state,
         })
+    }
+}
+
+impl WearLoop {
+    /// The figures of `state`'s profile (`worn`) without dynamics: its STE from the static
+    /// contact `contact` (under the normal force it was analysed at), its stiffness loss and
+    /// largest depth; the class `quasi-static`, dynamic factor 1.
+    pub fn static_report(
+        &self,
+        worn: &Worn,
+        state: &LoopState,
+        contact: &crate::contact::ContactAnalysis,
+    ) -> BlockReport {
+        let max_um = 1e6
+            * state
+                .driving_depth_m
+                .iter()
+                .chain(&state.driven_depth_m)
+                .copied()
+                .fold(0.0, f64::max);
+        BlockReport {
+            cycles: state.cycles,
+            ste_peak_to_peak_um: 1e6 * contact.ste_peak_to_peak_m(),
+            stiffness_reduction_percent: self.reduction_percent(worn),
+            class: QUASI_STATIC.into(),
+            period: None,
+            lyapunov_per_period: None,
+            dynamic_factor: 1.0,
+            contact_loss_fraction: 0.0,
+            back_contact_fraction: 0.0,
+            max_wear_depth_um: max_um,
+        }
+    }
+}
+
+impl BlockReport {
+    /// Take the dynamic figures of a solved block `f` (class, period, Lyapunov exponent,
+    /// dynamic factor, contact-loss and back-contact fractions).
+    pub fn take_dynamics(&mut self, f: &BlockForces) {
+        self.class = f.class.map_or(QUASI_STATIC.into(), |c| c.to_string());
+        self.period = f.period;
+        self.lyapunov_per_period = f.lyapunov_per_period;
+        self.dynamic_factor = f.dynamic_factor;
+        self.contact_loss_fraction = f.contact_loss_fraction;
+        self.back_contact_fraction = f.back_contact_fraction;
     }
 }
 
@@ -1149,6 +1171,43 @@ pub struct DynamicParameters {
     pub source: ForceSource,
 }
 
+impl DynamicParameters {
+    /// The parameters of `spec`'s run on `lp` as used: `blocks` blocks (accepted steps of the
+    /// adaptive loop), the recording `settings` ([`block_settings`]) and the largest measured
+    /// fast-stiffness error `fast_err`.
+    pub fn of(
+        config: &Config,
+        lp: &WearLoop,
+        spec: &DynamicWearSpec,
+        settings: &IntegrationSettings,
+        blocks: usize,
+        fast_err: f64,
+    ) -> DynamicParameters {
+        let p = &spec.params;
+        DynamicParameters {
+            cycles: spec.cycles,
+            blocks,
+            block_cycles: spec.cycles / blocks as f64,
+            load: p.load,
+            damping: p.damping,
+            fh: p.fh,
+            omega: p.omega,
+            backlash: p.backlash,
+            psi_rad: spec.psi_rad,
+            initial_state: [p.x0, p.v0],
+            steps_per_period: settings.steps_per_period,
+            periods: settings.periods,
+            transient: settings.transient,
+            series_periods: settings.series_periods,
+            samples_per_period: config.stiffness.samples_per_period,
+            normal_force_n: lp.pair.normal_force_n,
+            fast_stiffness_bound: FAST_STIFFNESS_RELATIVE_BOUND,
+            fast_stiffness_max_relative_error: fast_err,
+            source: ForceSource::Dynamic,
+        }
+    }
+}
+
 /// What `gearwear wear --dynamic` reports.
 #[derive(Debug, Clone, Serialize)]
 pub struct DynamicWearResult {
@@ -1266,7 +1325,6 @@ pub fn run(
     } else {
         None
     };
-    let p = &spec.params;
     Ok(DynamicWearResult {
         profiles: Profiles {
             quasi_static: lp.profiles(&quasi.state),
@@ -1275,29 +1333,16 @@ pub fn run(
         },
         convergence,
         wear_coefficient_m2_per_n: kw,
-        parameters: DynamicParameters {
-            cycles: spec.cycles,
-            blocks: k,
-            block_cycles: spec.cycles / k as f64,
-            load: p.load,
-            damping: p.damping,
-            fh: p.fh,
-            omega: p.omega,
-            backlash: p.backlash,
-            psi_rad: spec.psi_rad,
-            initial_state: [p.x0, p.v0],
-            steps_per_period: settings.steps_per_period,
-            periods: settings.periods,
-            transient: settings.transient,
-            series_periods: settings.series_periods,
-            samples_per_period: config.stiffness.samples_per_period,
-            normal_force_n: lp.pair.normal_force_n,
-            fast_stiffness_bound: FAST_STIFFNESS_RELATIVE_BOUND,
-            fast_stiffness_max_relative_error: dynamic
+        parameters: DynamicParameters::of(
+            config,
+            &lp,
+            spec,
+            &settings,
+            k,
+            dynamic
                 .fast_stiffness_max_relative_error
                 .max(quasi.fast_stiffness_max_relative_error),
-            source: ForceSource::Dynamic,
-        },
+        ),
         blocks: dynamic.blocks,
         quasi_static_blocks: quasi.blocks,
         static_contact_blocks: stat.blocks,

@@ -19,6 +19,7 @@ mod simulate;
 mod stiffness;
 mod tribology;
 mod wear;
+mod wear_duty;
 
 /// `gearwear --version`: the version, whether the GPU backend is compiled in, and the output
 /// format versions ([`gearwear::version::long_version`]); `-V` prints the version alone.

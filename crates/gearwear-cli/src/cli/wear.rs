@@ -650,8 +650,13 @@ fn profile(pair: &GearPair, snap: &gearwear::wear::WearSnapshot) -> Profile {
 fn refuse_with_duty_cycle(args: &Args) -> anyhow::Result<()> {
     for (set, what) in [
         (
-            args.dynamic,
-            "--dynamic (the wear-dynamics loop over a duty cycle)",
+            args.dynamic && args.dyn_args.scenarios.is_some(),
+            "--dynamic --scenarios (scenario ensembles over a duty cycle)",
+        ),
+        (
+            args.dynamic
+                && (args.dyn_args.blocks.is_some() || args.dyn_args.block_cycles.is_some()),
+            "--blocks / --block-cycles (the duty cycle's dynamic loop takes the adaptive step)",
         ),
         (
             args.steps.is_some(),
@@ -978,6 +983,10 @@ fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<(
     };
     if let Some(n) = a.scenarios {
         return run_scenarios(args, &config, spec, n);
+    }
+    if config.duty_cycle.is_some() {
+        let adaptive = adaptive.expect("a duty cycle refuses uniform blocks");
+        return super::wear_duty::run(args, &config, &spec, adaptive);
     }
     let result = dynamic::run(&config, &spec, &gearwear::backend::CpuBackend::new())?;
     if let Some(dir) = &args.out {

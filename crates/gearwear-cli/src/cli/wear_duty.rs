@@ -1,0 +1,118 @@
+//! `gearwear wear --dynamic` over a `[duty_cycle]` (issue 22): the wear–dynamics loop with
+//! every bin solved at every step ([`gearwear::wear::dynamic::duty`]), its text and files
+//! ([`gearwear::report::duty_dynamic_out`]).
+
+use gearwear::wear::dynamic::adaptive::AdaptiveSpec;
+use gearwear::wear::dynamic::duty::{self, DutyDynamicResult};
+use gearwear::wear::dynamic::{class_label, DynamicWearSpec};
+
+/// Run it and print or write what `args` asks for.
+pub fn run(
+    args: &super::wear::Args,
+    config: &gearwear::config::Config,
+    spec: &DynamicWearSpec,
+    adaptive: AdaptiveSpec,
+) -> anyhow::Result<()> {
+    let r = duty::run(
+        config,
+        spec,
+        adaptive,
+        args.equivalent_torque,
+        &gearwear::backend::CpuBackend::new(),
+    )?;
+    if let Some(dir) = &args.out {
+        gearwear::report::duty_dynamic_out::write(dir, &r)?;
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    print_text(&r);
+    if let Some(dir) = &args.out {
+        println!(
+            "  wrote duty_cycle_steps.csv, duty_cycle_transitions.csv, profiles.csv, \
+             regime_map.svg/.png and dynamic_wear.json to {}",
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
+fn print_text(r: &DutyDynamicResult) {
+    let p = &r.parameters;
+    let mode = match r.mode {
+        gearwear::config::DutyCycleMode::Mixed => "mixed (bins interleaved finely)".to_string(),
+        gearwear::config::DutyCycleMode::Sequence => {
+            format!("sequence (bins in order, repeated {} times)", r.repeat)
+        }
+    };
+    println!(
+        "Dynamic wear loop over a duty cycle, {mode}: k_w = {:.6e} m^2/N, {:e} cycles; \
+         [operating] F_m = {}, w_h = {} (each bin at F_m T_i / T, w_h n_i / n)",
+        r.wear_coefficient_m2_per_n, r.cycles, p.load, p.omega
+    );
+    println!(
+        "    bin  torque N m  speed rpm  share    F_m      w_h      share of wear  final class     DF      loss   transitions"
+    );
+    for (i, b) in r.bins.iter().enumerate() {
+        println!(
+            "    {:<3}  {:<10.4}  {:<9.4}  {:<7.4}  {:<7.4}  {:<7.4}  {:<13.4}  {:<14}  {:<6.3}  {:<5.3}  {}",
+            i + 1,
+            b.torque_nm,
+            b.driven_speed_rpm,
+            b.share,
+            b.load,
+            b.omega,
+            b.wear_share,
+            b.final_class,
+            b.final_dynamic_factor,
+            b.final_contact_loss_fraction,
+            b.transitions
+                .iter()
+                .map(|t| format!("{} -> {} [{:.4e}, {:.4e}]", t.from, t.to, t.cycles_low, t.cycles_high))
+                .collect::<Vec<_>>()
+                .join("; ")
+        );
+    }
+    let last = r.bins[0].steps.last().expect("a final profile");
+    println!(
+        "  final profile: largest depth {:.3} µm, stiffness loss {:.4} %",
+        last.max_wear_depth_um, last.stiffness_reduction_percent
+    );
+    let ad = &r.adaptive;
+    let st = &ad.stats;
+    println!(
+        "  adaptive steps: --wear-tol {} (floor sum share_i F_m,i l = {:.3} um): {} accepted, \
+         {} rejected, {} ensemble solves of the bins ({} locating transitions)",
+        ad.wear_tol,
+        ad.deflection_floor_um,
+        st.accepted,
+        st.rejected,
+        st.evaluations,
+        st.bisection_evaluations
+    );
+    if let Some(c) = &ad.check {
+        println!(
+            "  check at --wear-tol {}: {} accepted, profiles differ by {:.3} um ({:.2} %), regimes {}",
+            c.wear_tol,
+            c.accepted_steps,
+            c.profile_max_difference_um,
+            100.0 * c.profile_relative_difference,
+            if c.regimes_match { "the same" } else { "differ" }
+        );
+    }
+    println!("  {}", ad.verdict);
+    if let Some(e) = &r.equivalent {
+        let s = e.steps.last().expect("a final profile");
+        println!(
+            "  equivalent single torque {:.4} N m (F_m {:.4}; quasi-static largest depth \
+             matched to {:.1e}): ends {} (DF {:.3})",
+            e.equivalent.torque_nm,
+            e.load,
+            e.equivalent.relative_mismatch.abs(),
+            class_label(&s.class, s.period),
+            s.dynamic_factor
+        );
+        println!("  {}", e.statement);
+    }
+}
