@@ -1,6 +1,6 @@
 //! `gearwear wear` over a `[duty_cycle]` (issue 22): the JSON's `duty_cycle` with each bin's
 //! load, cycles and share of the wear, a time series from a CSV file, and what is refused for
-//! now (`--dynamic`, `--steps`, the calibrations), not ignored.
+//! now (`--dynamic` with uniform blocks or scenarios, `--steps`, the calibrations), not ignored.
 
 use std::process::Command;
 
@@ -66,8 +66,19 @@ fn wear_over_a_duty_cycle() {
         serde_json::from_slice(&std::fs::read(d.join("out/wear.json")).unwrap()).unwrap();
     assert_eq!(j["duty_cycle"]["bins"][0]["torque_nm"], 30.0);
     // Refused for now, each naming what is not yet done.
+    let scen = d.join("scenarios");
     for (args, needle) in [
-        (&["--dynamic"][..], "--dynamic"),
+        (&["--dynamic", "--blocks", "4"][..], "--blocks"),
+        (
+            &[
+                "--dynamic",
+                "--scenarios",
+                "2",
+                "--out",
+                scen.to_str().unwrap(),
+            ][..],
+            "--scenarios",
+        ),
         (&["--steps", "10"][..], "--steps"),
         (
             &["--calibrate-reduction", "1", "--at", "1e6"][..],
@@ -124,5 +135,105 @@ fn wear_over_a_binned_time_series() {
     let o = gearwear(&cfg, &[]);
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("row 3, time_s"), "{e}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// The flags of a small dynamic run (M = 64 from HEAD, S = 64, 120 periods, 2e4 cycles of the
+/// light-load run-in, coarse tolerances).
+const DYNAMIC: [&str; 16] = [
+    "--dynamic",
+    "--cycles",
+    "2e4",
+    "--steps-per-period",
+    "64",
+    "--periods",
+    "120",
+    "--transient",
+    "80",
+    "--series-periods",
+    "20",
+    "--wear-tol",
+    "0.05",
+    "--regime-resolution",
+    "0.2",
+    "--json",
+];
+
+/// `wear --dynamic` over a single bin at the `[operating]` load prints the constant-load
+/// `wear --dynamic` run's figures bit for bit (every accepted profile, the transitions, the
+/// final profiles, the step counts); a two-bin spectrum writes its files (per bin and step
+/// CSV, transitions, the regime map as SVG and PNG, the JSON) and a bad share is refused.
+#[test]
+fn dynamic_wear_over_a_duty_cycle() {
+    let d = dir("dynamic");
+    let (one, plain, two) = (d.join("one.toml"), d.join("plain.toml"), d.join("two.toml"));
+    std::fs::write(
+        &one,
+        format!(
+            "{HEAD}[duty_cycle]\n[[duty_cycle.bin]]\ntorque_nm = 50.0\n\
+             driven_speed_rpm = 600.0\nshare = 1.0\n"
+        ),
+    )
+    .unwrap();
+    std::fs::write(&plain, HEAD).unwrap();
+    let json = |cfg: &std::path::Path, extra: &[&str]| {
+        let mut a: Vec<&str> = DYNAMIC.to_vec();
+        a.extend_from_slice(extra);
+        let o = gearwear(cfg, &a);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        serde_json::from_slice::<serde_json::Value>(&o.stdout).unwrap()
+    };
+    let (a, b) = (json(&one, &[]), json(&plain, &[]));
+    assert_eq!(a["bins"][0]["steps"], b["blocks"]);
+    assert_eq!(a["bins"][0]["transitions"], b["adaptive"]["transitions"]);
+    assert_eq!(a["profiles"], b["profiles"]["dynamic"]);
+    for k in [
+        "accepted",
+        "rejected",
+        "evaluations",
+        "bisection_evaluations",
+    ] {
+        assert_eq!(a["adaptive"]["stats"][k], b["adaptive"]["stats"][k], "{k}");
+    }
+    assert!(!b["adaptive"]["transitions"].as_array().unwrap().is_empty());
+    std::fs::write(
+        &two,
+        format!(
+            "{HEAD}[duty_cycle]\nmode = \"sequence\"\n\
+             [[duty_cycle.bin]]\ntorque_nm = 50.0\ndriven_speed_rpm = 600.0\nshare = 0.5\n\
+             [[duty_cycle.bin]]\ntorque_nm = 100.0\ndriven_speed_rpm = 600.0\nshare = 0.5\n"
+        ),
+    )
+    .unwrap();
+    let out = d.join("out");
+    let v = json(&two, &["--out", out.to_str().unwrap()]);
+    assert_eq!(v["bins"][1]["load"], 0.08);
+    assert_eq!(v["mode"], "sequence");
+    let steps = std::fs::read_to_string(out.join("duty_cycle_steps.csv")).unwrap();
+    assert!(
+        steps.starts_with("bin,torque_nm,driven_speed_rpm,step,cycles,class"),
+        "{steps}"
+    );
+    assert!(steps.lines().any(|l| l.starts_with("2,100,")), "{steps}");
+    let png = std::fs::read(out.join("regime_map.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    assert!(std::fs::read_to_string(out.join("regime_map.svg"))
+        .unwrap()
+        .contains("<svg"));
+    assert!(out.join("duty_cycle_transitions.csv").exists());
+    assert!(out.join("dynamic_wear.json").exists());
+    // A bad share is refused, the field and the sum named.
+    std::fs::write(
+        &two,
+        format!(
+            "{HEAD}[duty_cycle]\n\
+             [[duty_cycle.bin]]\ntorque_nm = 50.0\ndriven_speed_rpm = 600.0\nshare = 0.5\n\
+             [[duty_cycle.bin]]\ntorque_nm = 100.0\ndriven_speed_rpm = 600.0\nshare = 0.4\n"
+        ),
+    )
+    .unwrap();
+    let o = gearwear(&two, &DYNAMIC);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("share"), "{e}");
     std::fs::remove_dir_all(&d).ok();
 }
