@@ -181,4 +181,19 @@ fn reproduce_writes_report_summary_and_the_eight_cases() {
         assert!(!text.contains("NaN"), "{f}");
     }
     assert_eq!(l.plots.len(), 3);
+    // Beyond the study: the two-level load spectrum (issue 22). The light load alone is the
+    // dynamic wear section's light-load loop bit for bit (a one-bin duty cycle is the
+    // constant-load loop); the spectrum has both loads' bins and shares of wear summing to 1.
+    let dc = &s.duty_cycle;
+    assert_eq!(dc.runs.len(), 3);
+    let light = s.dynamic_wear.cases.iter().find(|c| c.load == 0.04).unwrap();
+    assert_eq!(dc.runs[1].max_depth_um, light.max_depth_um[2]);
+    assert_eq!(dc.runs[1].bins[0].class[1], light.class[1]);
+    let sp = &dc.runs[0];
+    assert_eq!(sp.bins.len(), 2);
+    assert_eq!((sp.bins[0].load, sp.bins[1].load), (0.04, 0.08));
+    let w: f64 = sp.bins.iter().map(|b| b.wear_share).sum();
+    assert!((w - 1.0).abs() < 1e-12, "{w}");
+    assert!(dc.interaction_relative.is_finite());
+    assert!(report.contains("## Beyond the study: the pair under a two-level load spectrum"));
 }

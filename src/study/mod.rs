@@ -4,6 +4,7 @@
 //! below them and write through [`crate::report`] and [`crate::io`]; nothing below imports them.
 
 pub mod beyond;
+pub mod duty_cycle_study;
 pub mod dynamic_wear_study;
 pub mod lubricated_study;
 pub mod mdof_study;

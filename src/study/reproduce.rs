@@ -245,6 +245,9 @@ pub struct ReproduceSummary {
     /// Beyond the study: wear and dynamics as one loop (quasi-static, static-contact and
     /// dynamic wear after 1e7 cycles at both loads).
     pub dynamic_wear: crate::study::dynamic_wear_study::DynamicWearStudy,
+    /// Beyond the study: the light and heavy load as a two-level duty cycle through the
+    /// wear–dynamics loop, against each load alone.
+    pub duty_cycle: crate::study::duty_cycle_study::DutyCycleStudy,
     /// Beyond the study: the lubricated contact (lambda along the path, wear under the
     /// Archard and the lambda law, STE and regime, at three oil temperatures).
     pub lubricated: crate::study::lubricated_study::LubricatedStudy,
@@ -446,6 +449,12 @@ pub fn reproduce_on(
     stage("beyond the study: multi-DOF dynamics", &mut stages);
     let dynamic_wear = dynamic_wear_stage(config, &calibrations, out)?;
     stage("beyond the study: dynamic wear loop", &mut stages);
+    let duty_cycle = crate::study::duty_cycle_study::duty_cycle_study(
+        config,
+        dynamic_wear.wear_coefficient_m2_per_n,
+        &CpuBackend::new(),
+    )?;
+    stage("beyond the study: two-level load spectrum", &mut stages);
     let mut lubricated = crate::study::lubricated_study::lubricated_study(config, &STUDY_LOADS)?;
     lubricated.plots = lubricated_plots(&lubricated, out)?;
     stage("beyond the study: lubricated contact", &mut stages);
@@ -467,6 +476,7 @@ pub fn reproduce_on(
         pairwise_dynamics: pairwise,
         mdof_dynamics: mdof,
         dynamic_wear,
+        duty_cycle,
         lubricated,
         stage_times_s: stages,
     };
@@ -1745,6 +1755,7 @@ fn report_markdown(config: &Config, s: &ReproduceSummary) -> String {
     ));
     m.push_str(&crate::study::mdof_study::markdown(&s.mdof_dynamics));
     m.push_str(&crate::study::dynamic_wear_study::markdown(&s.dynamic_wear));
+    m.push_str(&crate::study::duty_cycle_study::markdown(&s.duty_cycle));
     m.push_str(&crate::study::lubricated_study::markdown(&s.lubricated));
     let _ = writeln!(m, "## How the classes are decided\n");
     let _ = writeln!(m, "A trajectory is **periodic(n)** when its Poincaré section repeats with period n (relative tolerance 1e-6) and its largest Lyapunov exponent is not positive; \
