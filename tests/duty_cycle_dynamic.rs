@@ -262,3 +262,32 @@ fn bad_bins_are_named() {
     let e = err(config());
     assert!(e.to_string().contains("duty_cycle"), "{e}");
 }
+
+/// The equivalent single torque's dynamics: the quasi-static equivalent torque of a mixed
+/// Archard spectrum is its cycle-weighted mean torque, the dynamic loop is run there, and the
+/// comparison with the spectrum is stated (its class, dynamic factor and dynamic depth).
+#[test]
+fn equivalent_torque_dynamics_are_reported() {
+    let op = config().operating;
+    let c = with_bins(
+        DutyCycleMode::Mixed,
+        vec![
+            bin(op.torque_nm, op.driven_speed_rpm, 0.7),
+            bin(2.0 * op.torque_nm, op.driven_speed_rpm, 0.3),
+        ],
+    );
+    let r = duty::run(&c, &spec(), tol(), true, &CpuBackend::new()).unwrap();
+    let e = r.equivalent.as_ref().unwrap();
+    let mean = 0.7 * op.torque_nm + 0.3 * 2.0 * op.torque_nm;
+    assert!(
+        (e.equivalent.torque_nm - mean).abs() < 1e-6 * mean,
+        "{}",
+        e.equivalent.torque_nm
+    );
+    assert!((e.load - 0.04 * mean / op.torque_nm).abs() < 1e-15);
+    let last = r.run.records[0].last().unwrap();
+    assert_eq!(e.spectrum_largest_depth_um, last.max_wear_depth_um);
+    assert!(e.largest_depth_um.is_finite() && e.largest_depth_um > 0.0);
+    assert!(e.statement.contains(&e.final_class), "{}", e.statement);
+    println!("{}", e.statement);
+}

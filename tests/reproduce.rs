@@ -186,7 +186,12 @@ fn reproduce_writes_report_summary_and_the_eight_cases() {
     // constant-load loop); the spectrum has both loads' bins and shares of wear summing to 1.
     let dc = &s.duty_cycle;
     assert_eq!(dc.runs.len(), 3);
-    let light = s.dynamic_wear.cases.iter().find(|c| c.load == 0.04).unwrap();
+    let light = s
+        .dynamic_wear
+        .cases
+        .iter()
+        .find(|c| c.load == 0.04)
+        .unwrap();
     assert_eq!(dc.runs[1].max_depth_um, light.max_depth_um[2]);
     assert_eq!(dc.runs[1].bins[0].class[1], light.class[1]);
     let sp = &dc.runs[0];

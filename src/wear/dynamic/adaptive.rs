@@ -369,16 +369,7 @@ impl Ctx<'_> {
 
     /// The run-time check of the fast stiffness at `state`.
     fn fast_check(&self, state: &LoopState) -> Result<f64> {
-        let worn = self.lp.worn(state)?;
-        let e = self.lp.check_fast(&worn, 24);
-        if e > FAST_STIFFNESS_RELATIVE_BOUND {
-            return Err(Error::Numerical(format!(
-                "dynamic wear: the fast stiffness differs from the exact one by {e:e} \
-                 (relative) at {:e} cycles, beyond its bound {FAST_STIFFNESS_RELATIVE_BOUND:e}",
-                state.cycles
-            )));
-        }
-        Ok(e)
+        fast_check(self.lp, state)
     }
 
     /// The transitions inside the accepted step `(state, k, h)` from class `from` at its
@@ -465,6 +456,21 @@ impl Bracket {
         }
         Ok(out)
     }
+}
+
+/// The run-time check of the fast stiffness at `state` against the exact one at 24 positions:
+/// the largest relative error, an error beyond [`FAST_STIFFNESS_RELATIVE_BOUND`].
+pub(crate) fn fast_check(lp: &WearLoop, state: &LoopState) -> Result<f64> {
+    let worn = lp.worn(state)?;
+    let e = lp.check_fast(&worn, 24);
+    if e > FAST_STIFFNESS_RELATIVE_BOUND {
+        return Err(Error::Numerical(format!(
+            "dynamic wear: the fast stiffness differs from the exact one by {e:e} \
+             (relative) at {:e} cycles, beyond its bound {FAST_STIFFNESS_RELATIVE_BOUND:e}",
+            state.cycles
+        )));
+    }
+    Ok(e)
 }
 
 pub(crate) fn is_worn_through(e: &Error) -> bool {

@@ -35,7 +35,7 @@ use super::adaptive::{
 };
 use super::{
     check_params, class_label, BlockReport, Evaluation, LoopState, PairProfiles, WearLoop,
-    WearTerms, Worn, FAST_STIFFNESS_RELATIVE_BOUND, MAX_BLOCKS,
+    WearTerms, Worn, MAX_BLOCKS,
 };
 use crate::backend::Backend;
 use crate::config::{Config, DutyCycleMode};
@@ -581,15 +581,7 @@ impl DutyLoop<'_> {
 
     /// The run-time check of the fast stiffness at `profile`.
     fn fast_check(&self, profile: &LoopState) -> Result<f64> {
-        let e = self.lp.check_fast(&self.lp.worn(profile)?, 24);
-        if e > FAST_STIFFNESS_RELATIVE_BOUND {
-            return Err(Error::Numerical(format!(
-                "dynamic wear: the fast stiffness differs from the exact one by {e:e} \
-                 (relative) at {:e} cycles, beyond its bound {FAST_STIFFNESS_RELATIVE_BOUND:e}",
-                profile.cycles
-            )));
-        }
-        Ok(e)
+        super::adaptive::fast_check(self.lp, profile)
     }
 
     #[allow(clippy::too_many_arguments)]
