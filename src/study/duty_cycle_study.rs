@@ -191,7 +191,7 @@ pub fn markdown(s: &DutyCycleStudy) -> String {
     for r in &s.runs {
         for b in &r.bins {
             m.push_str(&format!(
-                "| {} | {:.1} | {} | {} | {} → {} | {:.2} → {:.2} | {:.3} | {} | {:.3} | {:.1} | {} |\n",
+                "| {} | {:.1} | {} | {:.2} | {} → {} | {:.2} → {:.2} | {:.3} | {} | {:.3} | {:.1} | {} |\n",
                 r.name,
                 b.torque_nm,
                 b.load,
