@@ -30,7 +30,9 @@
 //! The bins may come from a file ([`super::duty_cycle_csv`]: a table, or a time series binned
 //! by time at level).
 //!
-//! Not yet: the duty cycle in `wear --dynamic`, in scenario ensembles and in `runup`.
+//! The dynamic loop over a duty cycle is `wear::dynamic::duty` (every bin's dynamics in one
+//! ensemble per step); `gearwear runup` ramps one speed (`response::runup`). Not yet: the duty
+//! cycle in scenario ensembles.
 
 use super::adaptive_history::{run_adaptive_with, Rated};
 use super::law::LambdaLaw;
