@@ -20,13 +20,13 @@
 //! Everything else (the stepper, the per-period recording driver, Floquet, the CPU and GPU
 //! backends, the analysis, the commands) takes a model as a type parameter or asks
 //! [`ModelKind`]'s methods, which reach the model through the one dispatch point
-//! [`with_model!`]. Adding a model adds one file here, one WGSL part and one registry line
-//! ([`models!`]); `tests/model_interface.rs` checks that the toy [`LinearModel`] added this way
+//! `with_model!`. Adding a model adds one file here, one WGSL part and one registry line
+//! (`models!`); `tests/model_interface.rs` checks that the toy [`LinearModel`] added this way
 //! runs on the CPU and the GPU.
 
 /// The registry: every model, one line each (`Variant: module::Type`), in documentation order.
 /// It is the one place the program names its models: the [`ModelKind`] selector, the module
-/// declarations, the lists and the single dispatch point [`with_model!`] are generated from it.
+/// declarations, the lists and the single dispatch point `with_model!` are generated from it.
 /// Adding a model adds its file here, its WGSL part under `shaders/models/` and one line below
 /// (docs/architecture.md, "Adding a model").
 macro_rules! models {
@@ -65,7 +65,7 @@ macro_rules! declare_models {
 }
 models!(declare_models!());
 
-/// The dispatch arms of [`with_model!`], generated from the registry.
+/// The dispatch arms of `with_model!`, generated from the registry.
 macro_rules! with_model_arms {
     (($kind:expr, $M:ident, $body:expr) $($v:ident : $m:ident :: $t:ident),* $(,)?) => {
         match $kind {
@@ -163,7 +163,7 @@ impl ModelSetup {
 }
 
 /// A computation generic over the model type, run for a run-time [`ModelKind`] by
-/// [`ModelKind::visit`]: the public form of the dispatch point [`with_model!`] (for code
+/// [`ModelKind::visit`]: the public form of the dispatch point `with_model!` (for code
 /// outside the crate: tests, benches, the front ends).
 pub trait ModelVisitor {
     /// What the computation returns.
