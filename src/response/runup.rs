@@ -76,7 +76,7 @@ pub const MAX_WINDOWS: u64 = 1_000_000;
 /// One run-up or coast-down.
 #[derive(Debug, Clone)]
 pub struct RunupSpec {
-    /// The model (`study` or `pairwise`).
+    /// The model (any registered model).
     pub model: ModelKind,
     /// Its phase channels.
     pub curve: PhaseCurve,
