@@ -47,7 +47,7 @@ impl MeasuredProfile {
     /// [`MeasuredProfile::read`] for the configuration key `key`, which the errors about the
     /// file itself name (empty path, missing, not a regular file, over [`MAX_FILE_BYTES`]).
     pub fn read_as(key: &str, path: &Path, gear: &Gear) -> Result<MeasuredProfile> {
-        let text = read_capped(key, path)?;
+        let text = crate::io::read::read_capped(key, path, MAX_FILE_BYTES)?;
         Self::parse(&text, path, gear)
     }
 
@@ -183,38 +183,6 @@ impl MeasuredProfile {
         let t = (rho_m - r[j - 1]) / (r[j] - r[j - 1]);
         self.removed_m[j - 1] + t * (self.removed_m[j] - self.removed_m[j - 1])
     }
-}
-
-/// The file's text, read only when `path` names a regular file of at most [`MAX_FILE_BYTES`]
-/// (and never more than that many bytes, should it grow meanwhile); errors name `key`.
-fn read_capped(key: &str, path: &Path) -> Result<String> {
-    use std::io::Read;
-    let bad = |why: String| {
-        Error::invalid(
-            key,
-            format!("\"{}\"", path.display()),
-            format!("a readable CSV file of at most {MAX_FILE_BYTES} bytes ({why})"),
-        )
-    };
-    if path.as_os_str().is_empty() {
-        return Err(bad("the path is empty".into()));
-    }
-    let meta = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?;
-    if !meta.is_file() {
-        return Err(bad("not a regular file".into()));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(bad(format!("it has {} bytes", meta.len())));
-    }
-    let f = std::fs::File::open(path).map_err(|e| bad(e.to_string()))?;
-    let mut bytes = Vec::new();
-    f.take(MAX_FILE_BYTES + 1)
-        .read_to_end(&mut bytes)
-        .map_err(|e| bad(e.to_string()))?;
-    if bytes.len() as u64 > MAX_FILE_BYTES {
-        return Err(bad("it grew while being read".into()));
-    }
-    String::from_utf8(bytes).map_err(|_| bad("not UTF-8 text".into()))
 }
 
 /// The abscissa and deviation columns of a header: exactly one of `diameter_mm` and

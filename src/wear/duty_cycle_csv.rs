@@ -25,7 +25,6 @@
 use crate::config::{Config, DutyBinConfig, DutyCycleConfig};
 use crate::error::{Error, Result};
 use serde::Serialize;
-use std::path::Path;
 
 /// Largest duty-cycle file read, bytes.
 pub const MAX_FILE_BYTES: u64 = 256 << 20;
@@ -286,7 +285,7 @@ pub fn resolve(config: &Config) -> Result<(Config, Option<Vec<LevelClass>>)> {
     let Some(path) = config.duty_cycle.as_ref().and_then(|d| d.csv.clone()) else {
         return Ok((config.clone(), None));
     };
-    let text = read_capped(&path)?;
+    let text = crate::io::read::read_capped("duty_cycle.csv", &path, MAX_FILE_BYTES)?;
     let mut c = config.clone();
     let duty = c.duty_cycle.as_mut().expect("a duty cycle with a csv");
     let (bins, classes) = parse(&text, duty, &path.display().to_string())?;
@@ -305,22 +304,4 @@ pub fn resolve(config: &Config) -> Result<(Config, Option<Vec<LevelClass>>)> {
         }
     }
     Ok((c, classes))
-}
-
-fn read_capped(path: &Path) -> Result<String> {
-    let bad = |why: String| {
-        Error::invalid(
-            "duty_cycle.csv",
-            format!("\"{}\"", path.display()),
-            format!("a readable CSV file of at most {MAX_FILE_BYTES} bytes ({why})"),
-        )
-    };
-    let meta = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?;
-    if !meta.is_file() {
-        return Err(bad("not a regular file".into()));
-    }
-    if meta.len() > MAX_FILE_BYTES {
-        return Err(bad(format!("it has {} bytes", meta.len())));
-    }
-    std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))
 }
