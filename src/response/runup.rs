@@ -299,6 +299,18 @@ struct Clock {
 }
 
 impl Clock {
+    /// The clock of `profile` with the step sizes `hs` at its largest `w_h`, `w_ref`, and
+    /// `2S` nodes per mesh period there.
+    fn new(profile: &SpeedProfile, w_ref: f64, hs: &StepSizes<f64>, steps_per_period: u32) -> Self {
+        Clock {
+            knots: profile.deviation_knots(w_ref),
+            profile: profile.clone(),
+            w_ref,
+            half_h: hs.h_half,
+            n: 2 * steps_per_period as u64,
+        }
+    }
+
     fn node(&self, k: u64) -> Node {
         let tau = k as f64 * self.half_h;
         let n = self.n as f64;
@@ -322,14 +334,8 @@ impl Clock {
 pub fn node_phase_rad(profile: &SpeedProfile, steps_per_period: u32, k: u64) -> f64 {
     let (_, w_ref) = profile.omega_range();
     let hs = StepSizes::<f64>::new(w_ref, steps_per_period);
-    let n = 2 * steps_per_period as u64;
-    let clock = Clock {
-        knots: profile.deviation_knots(w_ref),
-        profile: profile.clone(),
-        w_ref,
-        half_h: hs.h_half,
-        n,
-    };
+    let clock = Clock::new(profile, w_ref, &hs, steps_per_period);
+    let n = clock.n;
     clock.node(k).unwrapped * TAU / n as f64
 }
 
@@ -497,14 +503,8 @@ fn run<M: Model>(spec: &RunupSpec) -> Result<RunupRun> {
     };
     let c = consts_in::<M, f64>(&p_ref);
     let hs = StepSizes::<f64>::new(w_ref, s);
-    let n = 2 * s as u64;
-    let clock = Clock {
-        knots: profile.deviation_knots(w_ref),
-        profile: profile.clone(),
-        w_ref,
-        half_h: hs.h_half,
-        n,
-    };
+    let clock = Clock::new(&profile, w_ref, &hs, s);
+    let n = clock.n;
     let mut y = start_state::<M>(spec, &p_ref);
     let mut d = M::State::<f64>::splat(0.0);
     let mut rec = Recorder {
