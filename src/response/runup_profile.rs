@@ -327,20 +327,6 @@ pub fn parse_profile_csv(text: &str, name: &str) -> Result<Vec<[f64; 2]>> {
 
 /// Read and parse a speed-profile file ([`parse_profile_csv`]), at most [`MAX_PROFILE_BYTES`].
 pub fn read_profile_csv(path: &std::path::Path) -> Result<Vec<[f64; 2]>> {
-    let bad = |why: String| {
-        Error::invalid(
-            "--profile",
-            format!("\"{}\"", path.display()),
-            format!("a readable CSV file of at most {MAX_PROFILE_BYTES} bytes ({why})"),
-        )
-    };
-    let meta = std::fs::metadata(path).map_err(|e| bad(e.to_string()))?;
-    if !meta.is_file() {
-        return Err(bad("not a regular file".into()));
-    }
-    if meta.len() > MAX_PROFILE_BYTES {
-        return Err(bad(format!("it has {} bytes", meta.len())));
-    }
-    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let text = crate::io::read::read_capped("--profile", path, MAX_PROFILE_BYTES)?;
     parse_profile_csv(&text, &path.display().to_string())
 }
