@@ -14,7 +14,7 @@
 //! * CPU and GPU: f32 bit for bit on lavapipe, f64 within 1e-9 on every periodic trajectory,
 //!   >= 99 % the same class.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::analysis::classify;
 use gearwear::backend::cpu::CpuBackend;

@@ -21,7 +21,7 @@
 //! The registry's lists follow the new line: `ModelKind::ALL`, the names in errors and in every
 //! command's `--help` (the CLI tests), the model's inputs.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::analysis::floquet::floquet_multipliers;
 use gearwear::backend::cpu::CpuBackend;

@@ -2,7 +2,7 @@
 //! how the work is split (batches, dispatches, workgroups, lanes), progress reports, a lost
 //! device as an error value.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::GpuOptions;

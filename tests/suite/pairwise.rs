@@ -15,7 +15,7 @@
 //!   others switch to a coexisting periodic or chaotic attractor), the same class for >= 99 %
 //!   of 4096.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::analysis::{classify, Regime};
 use gearwear::backend::cpu::CpuBackend;

@@ -3,7 +3,7 @@
 //! checkpoint (a readable manifest whose finished batches all exist). Also: the output-directory
 //! rules (`--force`, `--resume` of another run, foreign files).
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 use gearwear::ensemble::rng::Stream;
 use std::time::{Duration, Instant};

@@ -6,7 +6,7 @@
 //! 1e-6 of the largest depth on a smooth case (measured 1.9e-15) (periodic-1 orbits, whose Poincaré points agree
 //! to about 1e-10 between the two arithmetics, docs/models.md). Never skips: no adapter fails.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::backend::gpu::GpuOptions;
 use gearwear::backend::{Backend, CpuBackend};

@@ -1,7 +1,7 @@
 //! Sharding: N shards run as separate processes (flag, SLURM and Kubernetes detection), merged,
 //! equal the single-machine run byte for byte on the CPU path; merge refuses what does not fit.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 
 fn common(k: &str) -> Vec<String> {

@@ -2,7 +2,7 @@
 //! reruns, batch sizes and shard counts (merged), in f64 and f32; Monte Carlo draws depend on
 //! (seed, id) only.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::dynamics::{DynamicsConfig, ModelKind, Precision};

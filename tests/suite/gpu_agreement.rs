@@ -16,7 +16,7 @@
 //! orbits entered at another phase, are counted and must stay rare (1 %); every other
 //! periodic trajectory is held to 1e-9.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::GpuOptions;

@@ -3,7 +3,7 @@
 //! boundary, the hardest case for agreement). Runs on lavapipe (`WGPU_BACKEND=vulkan`); fails
 //! loudly when there is no adapter, never skips.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::GpuOptions;

@@ -10,7 +10,7 @@
 //!   down branches differ between w_h ~ 1.06 and 1.28, with a jump on each.
 //! * The GPU gives the CPU's numbers (f32, bit for bit on lavapipe).
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::GpuOptions;

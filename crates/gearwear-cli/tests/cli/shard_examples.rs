@@ -1,7 +1,7 @@
 //! The SLURM example scripts work: `examples/slurm-ensemble.sh` run once per array task (with
 //! the variables SLURM sets) and `examples/slurm-merge.sh` give the single-machine result.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 use std::process::Command;
 

@@ -1,7 +1,7 @@
 //! Faults: diverging trajectories are marked `diverged`, the others are unaffected, and no NaN
 //! reaches any output file. Bad flags fail with errors naming what is wrong.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 
 /// kbar = 1 + 0.6 cos(2 pi Y), no damping, no backlash: a Mathieu equation whose principal

@@ -2,7 +2,7 @@
 //! reruns on the same adapter, across batch sizes, and sharded then merged. Runs on Mesa
 //! lavapipe in CI; with no adapter it fails with install instructions (never skips).
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 
 fn require_adapter() {

@@ -7,7 +7,7 @@
 //!   class for at least 99 % of the trajectories (issue 4) and the Poincaré points of the
 //!   periodic ones within 1e-4.
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::analysis::{classify, Regime};
 use gearwear::backend::cpu::CpuBackend;

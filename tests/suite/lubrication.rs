@@ -11,7 +11,7 @@ use gearwear::lubrication::stress::{equivalent, max_stress, stresses};
 use gearwear::lubrication::{analyse, ohlendorf_loss_factor, Oil, Tribology};
 
 /// The FZG type C pair of the worked example (examples/tribology/fzg_c.toml).
-const FZG_C: &str = include_str!("../examples/tribology/fzg_c.toml");
+const FZG_C: &str = include_str!("../../examples/tribology/fzg_c.toml");
 
 /// The study's pair with a mineral VG 220 oil at `t_c` degC, driven at `rpm`.
 fn study_lubricated(t_c: f64, rpm: f64) -> Config {

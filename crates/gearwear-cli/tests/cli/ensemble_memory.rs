@@ -2,7 +2,7 @@
 //! Carlo run does not grow with the number of trajectories at a fixed batch size. A proxy for
 //! the 10^6-trajectory requirement: 15x more trajectories must not add more than 8 MiB.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 
 fn peak(n: u64) -> (u64, u64) {

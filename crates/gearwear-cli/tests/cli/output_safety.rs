@@ -4,7 +4,7 @@
 //! by `--resume` (which says so) and refused by `merge` (which names it), and an edited manifest
 //! is refused before anything is touched.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 use std::path::{Path, PathBuf};
 

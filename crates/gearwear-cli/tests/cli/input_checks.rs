@@ -4,7 +4,7 @@
 //! `null`, a GPU-less `--quiet` run keeps stderr clean, and the worker threads follow the
 //! allocation.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 use gearwear::config::Config;
 

@@ -5,7 +5,7 @@
 //! shard, and succeeds after the requeue (so `afterany` is the dependency to use); the merged
 //! timing says how long and where each shard ran.
 
-mod ensemble_common;
+use crate::ensemble_common;
 use ensemble_common::*;
 use std::path::Path;
 use std::process::{Command, Output};

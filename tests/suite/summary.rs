@@ -11,7 +11,7 @@
 //! * CPU and GPU: f32 bit for bit on lavapipe; f64 within 1e-9 relative on the mean and RMS of
 //!   the periodic trajectories (lavapipe's f64 `fma` is unfused, so chaotic ones part ways).
 
-mod gpu_support;
+use crate::gpu_support;
 
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::gpu::GpuOptions;
