@@ -21,7 +21,7 @@
 // Every arithmetic operation mirrors `crate::dynamics::rk4::rk4_step` (THE definition of one
 // step) in the same order: `madd(a, b, c)` is `a * b + c` with two roundings in f32, the fused
 // `fma` in f64 (lavapipe evaluates f64 `fma` as a multiply and an add; its f64 results equal an
-// unfused RK4 bit for bit, see tests/gpu_agreement.rs; f32 matches the CPU bit for bit). Lane l
+// unfused RK4 bit for bit, see tests/suite/gpu_agreement.rs; f32 matches the CPU bit for bit). Lane l
 // of invocation g is trajectory slot g * LANES + l; buffers of per-trajectory values are
 // lane-interleaved (`backend::gpu::layout`).
 

@@ -23,7 +23,7 @@
 //! addenda, bores in range) the mean mesh stiffness lies within [`ISO_BAND`] of ISO 6336-1's
 //! `c_gamma_alpha b` ([`super::iso::iso6336`]), and within the narrower
 //! [`ISO_BAND_STANDARD_RACK`] where ISO's formula itself applies; the property tests in
-//! `tests/stiffness_validity.rs` assert both.
+//! `tests/suite/stiffness_validity.rs` assert both.
 
 use crate::error::{fmt_num, Error, Result};
 use crate::gear::{Gear, GearPair};
@@ -45,14 +45,14 @@ pub const MIN_ROOT_HALF_ANGLE_RAD: f64 = 0.01;
 /// range widened by about 20 % below and 10 % above), not a bound from an independent source —
 /// ISO states no accuracy for its formula outside its domain, and no published comparison
 /// covers these designs. It is kept as a regression envelope (a change of the model that moves
-/// any accepted design out of the measured range fails `tests/stiffness_validity.rs`) and as a
+/// any accepted design out of the measured range fails `tests/suite/stiffness_validity.rs`) and as a
 /// magnitude guard against the failure it was set for: the regression evaluated outside its
 /// data gave ratios of about 1e-13 and 0.02 (bores of 1e-3 and 1 mm), far outside any band of
 /// physical designs. It cannot catch a factor-5 error (the 1000-tooth case, 0.2 of ISO, lies
 /// inside it): that one is refused by [`MIN_ROOT_HALF_ANGLE_RAD`]. The model's physics is checked
 /// elsewhere against independent sources (the slab closed forms, the symmetry about the pitch
 /// point, quadrature convergence and ISO worked out by hand for the study pair, in
-/// `tests/stiffness.rs`).
+/// `tests/suite/stiffness.rs`).
 pub const ISO_BAND: (f64, f64) = (0.15, 1.7);
 
 /// The band within ISO 6336-1's own domain (standard basic rack `ha* = 1`, `hf* = 1.25`,

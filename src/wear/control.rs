@@ -121,7 +121,7 @@ pub const CONVERGED_RELATIVE: f64 = 0.01;
 /// its [`StepStats`]; `check` the quarter-tolerance rerun's `(relative difference of the final
 /// profiles, same regimes)`. With the check the global error is estimated as 4/3 of the
 /// difference (the global error is proportional to the tolerance: order 1, measured in
-/// tests/adaptive_wear.rs) and must be within [`CONVERGED_RELATIVE`], the regimes the same;
+/// tests/suite/adaptive_wear.rs) and must be within [`CONVERGED_RELATIVE`], the regimes the same;
 /// without, every step within its tolerance. `step` names a step in the words ("block").
 pub fn verdict(
     forced_accepts: usize,

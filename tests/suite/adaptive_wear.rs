@@ -34,7 +34,7 @@ fn settings(s: u32, periods: u32, transient: u32, series: u32) -> IntegrationSet
     )
 }
 
-/// The smooth dynamic case of `tests/dynamic_wear.rs` (heavy load, periodic-1, a hundredth of
+/// The smooth dynamic case of `tests/suite/dynamic_wear.rs` (heavy load, periodic-1, a hundredth of
 /// the stiffness-calibrated coefficient).
 fn smooth() -> (Config, TrajectoryParams, IntegrationSettings) {
     let mut c = config(64);

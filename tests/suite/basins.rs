@@ -365,7 +365,7 @@ fn bad_input_names_the_flag() {
 }
 
 /// The multi-DOF model on rigid bearings without shafts is the pair-wise model bit for bit in
-/// `(x, x')` with the other eight coordinates exactly 0 (tests/mdof.rs), so its basin map over
+/// `(x, x')` with the other eight coordinates exactly 0 (tests/suite/mdof.rs), so its basin map over
 /// the mesh deflection and its velocity — matched on the whole 10-component state — has the
 /// pair-wise model's labels exactly.
 #[test]

@@ -1,7 +1,7 @@
 //! Loaded tooth contact analysis: the exact piecewise-linear solution against brute force, the
 //! unmodified pair's STE against `F / K`, a pure tip relief's kinematic TE by hand, the
 //! per-pair phase data against the mesh stiffness (`gearwear contact` end to end is in
-//! crates/gearwear-cli/tests/contact.rs).
+//! crates/gearwear-cli/tests/cli/contact.rs).
 
 use gearwear::config::{Config, ReliefShape};
 use gearwear::contact::{solve, MeshContact, PairPhase};

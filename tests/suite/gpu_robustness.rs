@@ -232,7 +232,7 @@ fn a_period_longer_than_the_software_loop_limit_is_refused_there() {
 
 #[test]
 fn a_strongly_damped_tangent_is_rescaled_not_lost() {
-    // The CPU path's case (tests/cpu_backend.rs): overdamped linear oscillator, xi = 1.25,
+    // The CPU path's case (tests/suite/cpu_backend.rs): overdamped linear oscillator, xi = 1.25,
     // kbar = 1, b = 0, w_h = 0.02, S = 512. The slow mode decays by e^-157 per period, beyond
     // f32's normal range; the shader rescales the tangent by a power of two after every 8th
     // step like `rk4::tangent_rescale`, so the trajectory finishes and its exponent per unit

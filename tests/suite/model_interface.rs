@@ -101,7 +101,7 @@ fn sweep(model: ModelKind, precision: Precision, b: f64, n: usize) -> EnsemblePr
 
 /// The states, series and statistics bit for bit; the Lyapunov sums too when both come from
 /// one backend (`lyapunov_bits`), else the exponents per period within 1e-6 (as
-/// `tests/gpu_agreement.rs`: the GPU's f32 `log` is not the CPU's `ln` to the last bit).
+/// `tests/suite/gpu_agreement.rs`: the GPU's f32 `log` is not the CPU's `ln` to the last bit).
 fn assert_same(a: &EnsembleSolution, b: &EnsembleSolution, lyapunov_bits: bool, what: &str) {
     assert_eq!(a.status, b.status, "{what}");
     assert_eq!(a.poincare, b.poincare, "{what}: Poincaré points");

@@ -11,7 +11,7 @@
 //!
 //! It is also the worked example of the model interface: this file, its WGSL part
 //! `shaders/models/linear.wgsl` and one registry line in `dynamics::model` are all it took
-//! (docs/architecture.md, "Adding a model"); `tests/model_interface.rs` runs it on the CPU and
+//! (docs/architecture.md, "Adding a model"); `tests/suite/model_interface.rs` runs it on the CPU and
 //! the GPU and through the commands.
 //!
 //! # Arithmetic, in order (what the WGSL part mirrors)

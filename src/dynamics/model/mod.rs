@@ -21,7 +21,7 @@
 //! backends, the analysis, the commands) takes a model as a type parameter or asks
 //! [`ModelKind`]'s methods, which reach the model through the one dispatch point
 //! `with_model!`. Adding a model adds one file here, one WGSL part and one registry line
-//! (`models!`); `tests/model_interface.rs` checks that the toy [`LinearModel`] added this way
+//! (`models!`); `tests/suite/model_interface.rs` checks that the toy [`LinearModel`] added this way
 //! runs on the CPU and the GPU.
 
 /// The registry: every model, one line each (`Variant: module::Type`), in documentation order.

@@ -9,7 +9,7 @@
 //! step), the accepted Heun profile (`Accept`, the next step's `k1`), and the midpoints of a
 //! transition's bisection (`Locate`). The arithmetic is the single-pair loop's, in the same
 //! order, so a one-scenario ensemble on the CPU backend reproduces
-//! [`crate::wear::dynamic::adaptive::run_adaptive`] bit for bit (tests/adaptive_scenarios.rs).
+//! [`crate::wear::dynamic::adaptive::run_adaptive`] bit for bit (tests/suite/adaptive_scenarios.rs).
 //!
 //! **Files.** After every round the profiles accepted in it (`{scenario, report}` in scenario
 //! order) are written once to `blocks/bNNNNN.json` (`N` the round), then the machines to

@@ -1,6 +1,6 @@
 //! `gearwear wear --dynamic` as a user runs it: the JSON keys the issue lists, the files of
 //! `--out`, the convergence report, and bad input (the library's tests are in
-//! the core crate's `tests/dynamic_wear.rs`).
+//! the core crate's `tests/suite/dynamic_wear.rs`).
 
 use assert_cmd::Command;
 use serde_json::Value;

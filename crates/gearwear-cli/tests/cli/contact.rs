@@ -1,5 +1,5 @@
 //! `gearwear contact` end to end: its JSON agrees with `gearwear stiffness`, worn output files
-//! and bad flags (split from the core crate's tests/contact.rs).
+//! and bad flags (split from the core crate's tests/suite/contact.rs).
 
 use std::process::Command;
 fn gearwear(args: &[&str]) -> (i32, String, String) {

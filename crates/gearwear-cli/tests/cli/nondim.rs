@@ -1,4 +1,4 @@
-//! `gearwear nondim`: its JSON and table (split from the core crate's tests/nondim.rs, whose
+//! `gearwear nondim`: its JSON and table (split from the core crate's tests/suite/nondim.rs, whose
 //! hand-worked reference values these use).
 
 use approx::assert_relative_eq;

@@ -1,5 +1,5 @@
 //! Profile modifications through `gearwear nondim` and `gearwear contact` (split from the core
-//! crate's tests/profile.rs).
+//! crate's tests/suite/profile.rs).
 
 use gearwear::config::Config;
 use gearwear::gear::GearPair;

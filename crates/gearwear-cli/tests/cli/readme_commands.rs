@@ -67,7 +67,7 @@ const COMMANDS: &[(&str, How)] = &[
     ),
     (
         "gearwear ensemble --precision f32",
-        How::Skip("a fragment of a sentence (the flag both backends were run with); tests/gpu_agreement.rs compares them"),
+        How::Skip("a fragment of a sentence (the flag both backends were run with); tests/suite/gpu_agreement.rs compares them"),
     ),
     (
         "gearwear response",
@@ -75,12 +75,12 @@ const COMMANDS: &[(&str, How)] = &[
     ),
     (
         "gearwear tribology --json",
-        How::Skip("the heading of the JSON key table; it needs a [lubricant] configuration, and crates/gearwear-cli/tests/tribology.rs runs it on examples/tribology/fzg_c.toml and checks every key of that table"),
+        How::Skip("the heading of the JSON key table; it needs a [lubricant] configuration, and crates/gearwear-cli/tests/cli/tribology.rs runs it on examples/tribology/fzg_c.toml and checks every key of that table"),
     ),
-    ("gearwear merge", How::Skip("the command's name in the text; tests/shard_merge.rs runs it")),
+    ("gearwear merge", How::Skip("the command's name in the text; crates/gearwear-cli/tests/cli/shard_merge.rs runs it")),
     (
         "gearwear ensemble --shard I/N",
-        How::Skip("a synopsis (I/N); tests/shard_merge.rs and shard_examples.rs run it"),
+        How::Skip("a synopsis (I/N); crates/gearwear-cli/tests/cli/shard_merge.rs and shard_examples.rs run it"),
     ),
     // The Performance block as figures.sh wrote it before the ensemble rows showed `--out`
     // (the command fails without it): run with the `--out` figures.sh uses, until the block

@@ -1,5 +1,5 @@
 //! `gearwear response` refuses bad sweeps and periods from the command line, naming the flag
-//! (split from the core crate's tests/response.rs, which checks the library's refusals).
+//! (split from the core crate's tests/suite/response.rs, which checks the library's refusals).
 
 #[test]
 fn bad_response_flags_are_refused() {

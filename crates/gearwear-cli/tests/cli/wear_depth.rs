@@ -1,5 +1,5 @@
 //! `gearwear wear --calibrate-depth` from the command line (split from the core crate's
-//! tests/wear_depth.rs).
+//! tests/suite/wear_depth.rs).
 
 use std::process::Command;
 #[test]

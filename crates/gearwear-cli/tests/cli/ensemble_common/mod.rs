@@ -1,10 +1,10 @@
 //! Helpers shared by the ensemble CLI tests: run the real binary; the directory helpers are the
-//! core crate's (tests/ensemble_common), included here.
+//! core crate's (tests/suite/ensemble_common), included here.
 #![allow(dead_code)]
 
 use std::process::{Command, Output};
 
-#[path = "../../../../tests/ensemble_common/mod.rs"]
+#[path = "../../../../../tests/suite/ensemble_common/mod.rs"]
 mod dirs;
 pub use dirs::*;
 
