@@ -52,22 +52,25 @@ SLOWER = 10.0
 FASTER = 3.0
 FLOOR_S = 0.05
 
-# The CLI timings: (what it measures, arguments, runs in a full run, re-measured by --check).
+# The CLI timings: (what it measures, arguments, runs in a full run, runs when --check re-measures
+# it: 0 not re-measured, None the --runs of the check, 3 by default). The two reproduce runs take a
+# minute and half a minute on two cores: --check times them once (its 10x slower / 3L x faster rule
+# has room for one run's noise) instead of three times, which saves CI three minutes.
 # `{tmp}` is a fresh temporary directory per run; the name of a timing is its command line
 # without the output directory. Each run also records its peak resident memory (wait4's ru_maxrss).
 CLI = [
-    ("geometry of the study's pair", ["geometry", "--json"], 5, True),
-    ("unworn mesh stiffness and its Fourier fit", ["stiffness", "--json"], 5, True),
-    ("Archard wear of both profiles to 1e7 cycles", ["wear", "--json"], 5, True),
-    ("one trajectory, light load, unworn, 1000 periods", ["simulate", "--json"], 5, True),
-    ("the study end to end", ["reproduce", "--out", "{tmp}/r"], 5, True),
+    ("geometry of the study's pair", ["geometry", "--json"], 5, None),
+    ("unworn mesh stiffness and its Fourier fit", ["stiffness", "--json"], 5, None),
+    ("Archard wear of both profiles to 1e7 cycles", ["wear", "--json"], 5, None),
+    ("one trajectory, light load, unworn, 1000 periods", ["simulate", "--json"], 5, None),
+    ("the study end to end", ["reproduce", "--out", "{tmp}/r"], 5, 1),
     ("a quick reproduce (CI's smoke run)",
-     ["reproduce", "--out", "{tmp}/r", "--bifurcation-values", "2", "--no-convergence-check"], 5, True),
+     ["reproduce", "--out", "{tmp}/r", "--bifurcation-values", "2", "--no-convergence-check"], 5, 1),
     ("2048 trajectories, the defaults (1000 periods, S = 128; one batch), classified",
-     ["ensemble", "--sweep", "load=0.02:0.1:2048", "--backend", "cpu", "--out", "{tmp}/e"], 5, True),
+     ["ensemble", "--sweep", "load=0.02:0.1:2048", "--backend", "cpu", "--out", "{tmp}/e"], 5, None),
     ("10^6 Monte Carlo trajectories, 24 periods, S = 16, classified (batches stream to disk)",
      ["ensemble", "--sample", "load=uniform:0.02:0.1", "--trajectories", "1000000", "--periods", "24",
-      "--steps-per-period", "16", "--backend", "cpu", "--out", "{tmp}/e"], 1, False),
+      "--steps-per-period", "16", "--backend", "cpu", "--out", "{tmp}/e"], 1, 0),
 ]
 
 
@@ -183,11 +186,12 @@ def time_cli(binary, runs, check=False):
     """Time the CLI entries: `runs` runs each (None: each entry's own count); with `check`, only
     the entries --check re-measures."""
     out = []
-    for what, args, full_runs, in_check in CLI:
+    for what, args, full_runs, check_runs in CLI:
+        in_check = check_runs != 0
         if check and not in_check:
             continue
         name = cli_name(args)
-        n = runs or full_runs
+        n = (check_runs or runs) if check else (runs or full_runs)
         ts, rss = [], []
         for _ in range(n):
             CLI_LOADS.append(loadavg())

@@ -8,9 +8,10 @@
 #                                 <!-- figures:begin NAME --> ... <!-- figures:end --> in README.md
 #                                 and docs/*.md. Takes about 10 minutes on a 2-core machine.
 #   scripts/figures.sh --render   rewrite docs/figures.md and the blocks from docs/figures.json only.
-#   scripts/figures.sh --check    what CI runs (about a minute): the blocks and docs/figures.md are
+#   scripts/figures.sh --check    what CI runs (two to three minutes): the blocks and docs/figures.md are
 #                                 exactly what docs/figures.json renders to, no timing figure is typed
-#                                 outside a block, and the CLI timings re-measured now (3 runs each)
+#                                 outside a block, and the CLI timings re-measured now (3 runs each, the two
+#                                 reproduce runs once)
 #                                 agree with the record by the rule in scripts/figures.py (median at
 #                                 most 10x slower than recorded on any machine; minimum at most 3L x
 #                                 faster on the recorded CPU model and core count, L = max(1, load

@@ -37,7 +37,10 @@ const COMMANDS: &[(&str, How)] = &[
         How::Skip("needs a Python virtual environment with maturin; crates/gearwear-py/tests (pytest) builds and exercises the extension"),
     ),
     ("gearwear --version", How::Run("--version")),
-    ("gearwear reproduce --out repro", How::Run("reproduce --out repro")),
+    (
+        "gearwear reproduce --out repro",
+        How::Skip("the full study (about a minute on two cores): .ci/run's `scripts/figures.sh --check` runs it with the installed binary, fails if it fails and times it; the same code runs here as `--out quick` below and in tests/suite/reproduce.rs with fewer bifurcation values"),
+    ),
     (
         "gearwear reproduce --out quick --bifurcation-values 2 --no-convergence-check",
         How::Run("reproduce --out quick --bifurcation-values 2 --no-convergence-check"),
@@ -48,7 +51,7 @@ const COMMANDS: &[(&str, How)] = &[
     ),
     (
         "gearwear reproduce --bifurcation-values 2 --no-convergence-check",
-        How::Run("reproduce --bifurcation-values 2 --no-convergence-check"),
+        How::Skip("the same run as `gearwear reproduce --out quick ...` above, into the default out/reproduce"),
     ),
     ("gearwear <command> --help", How::Skip("run for every command by `every_command_has_help`")),
     ("gearwear config", How::Run("config")),
@@ -220,8 +223,8 @@ fn every_readme_command_is_listed_and_runs() {
             }
         }
     }
-    // What the runs wrote: the report of each reproduce.
-    for d in ["repro", "quick", "out/reproduce"] {
+    // What the run wrote: the report of the reproduce run here.
+    for d in ["quick"] {
         assert!(
             dir.path().join(d).join("report.md").is_file(),
             "{d}/report.md"
