@@ -15,7 +15,7 @@ use crate::wear::dynamic::{self, class_label, BlockReport, DynamicWearResult, Dy
 use serde::Serialize;
 use std::path::Path;
 
-use super::reproduce::STUDY_LOADS;
+use super::STUDY_LOADS;
 
 /// Cycles of the section's runs.
 pub const CYCLES: f64 = 1e7;

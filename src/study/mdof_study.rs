@@ -4,8 +4,8 @@
 //! Guo & Parker 2012), beside the single-degree-of-freedom pair-wise model on the same mesh:
 //! the difference is the bearings (and shafts), not the mesh.
 
+use super::bifurcation::{bifurcation, Bifurcation};
 use super::pairwise_study::{wear_points, WearPoint};
-use super::reproduce::{bifurcation, Bifurcation};
 use crate::backend::Backend;
 use crate::config::Config;
 use crate::contact::PairPhase;
@@ -17,7 +17,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 
-use super::reproduce::STUDY_LOADS as LOADS;
+use super::STUDY_LOADS as LOADS;
 
 /// One case with both models.
 #[derive(Debug, Clone, Serialize)]

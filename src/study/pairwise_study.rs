@@ -8,7 +8,7 @@
 //! tooth) and the depth calibration (the magnitude of the study's Table 2). Each case is run with
 //! both models at the same wear state, so the difference is the model, not the wear.
 
-use super::reproduce::{bifurcation, Bifurcation};
+use super::bifurcation::{bifurcation, Bifurcation};
 use crate::backend::Backend;
 use crate::config::Config;
 use crate::contact::PairPhase;
@@ -20,7 +20,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
 
-use super::reproduce::STUDY_LOADS as LOADS;
+use super::STUDY_LOADS as LOADS;
 
 /// One case with both models at one wear state.
 #[derive(Debug, Clone, Serialize)]

@@ -10,40 +10,11 @@
 //! that whole workgroups share one table), padded to a multiple of `L` with copies of the last.
 
 use super::context::GpuContext;
+pub use super::layout::Scalar;
 use super::layout::{dispatch_bytes, Layout};
 use crate::dynamics::model::Model;
 use crate::dynamics::{EnsembleProblem, TrajectoryParams};
 use crate::error::{Error, Result};
-
-/// A shader scalar: `f32` or `f64`.
-pub trait Scalar: bytemuck::Pod {
-    /// Bytes per value.
-    const SIZE: usize;
-    /// Round an f64 to this type (round to nearest).
-    fn from_f64(v: f64) -> Self;
-    /// Widen to f64 (exact).
-    fn to_f64(self) -> f64;
-}
-
-impl Scalar for f32 {
-    const SIZE: usize = 4;
-    fn from_f64(v: f64) -> Self {
-        v as f32
-    }
-    fn to_f64(self) -> f64 {
-        self as f64
-    }
-}
-
-impl Scalar for f64 {
-    const SIZE: usize = 8;
-    fn from_f64(v: f64) -> Self {
-        v
-    }
-    fn to_f64(self) -> f64 {
-        self
-    }
-}
 
 /// Workgroup-table entry of a workgroup whose lanes use different phase tables.
 pub const MIXED: u32 = u32::MAX;

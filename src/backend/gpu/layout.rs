@@ -12,7 +12,35 @@ use crate::dynamics::rk4::StepSizes;
 use crate::dynamics::{forcing_nodes, EnsembleProblem, TrajectoryParams};
 use std::fmt::Write as _;
 
-use super::buffers::Scalar;
+/// A shader scalar: `f32` or `f64`.
+pub trait Scalar: bytemuck::Pod {
+    /// Bytes per value.
+    const SIZE: usize;
+    /// Round an f64 to this type (round to nearest).
+    fn from_f64(v: f64) -> Self;
+    /// Widen to f64 (exact).
+    fn to_f64(self) -> f64;
+}
+
+impl Scalar for f32 {
+    const SIZE: usize = 4;
+    fn from_f64(v: f64) -> Self {
+        v as f32
+    }
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+impl Scalar for f64 {
+    const SIZE: usize = 8;
+    fn from_f64(v: f64) -> Self {
+        v
+    }
+    fn to_f64(self) -> f64 {
+        self
+    }
+}
 
 /// The step sizes leading every `Trajectory` record (the model's constants and initial state
 /// follow).
