@@ -224,12 +224,10 @@ fn every_readme_command_is_listed_and_runs() {
         }
     }
     // What the run wrote: the report of the reproduce run here.
-    for d in ["quick"] {
-        assert!(
-            dir.path().join(d).join("report.md").is_file(),
-            "{d}/report.md"
-        );
-    }
+    assert!(
+        dir.path().join("quick").join("report.md").is_file(),
+        "quick/report.md"
+    );
 }
 
 #[test]
