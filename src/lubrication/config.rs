@@ -1,7 +1,6 @@
 //! `[lubricant]`, the thermal keys of `[material]`, the roughness keys of `[gear.<name>]` and
 //! the `lambda` wear law's keys of `[wear]`: their types, checks and commented TOML.
 
-use super::oil::{BaseOil, Oil};
 use crate::config::{toml_float, Config, GearConfig, MaterialConfig, WearConfig, WearLawName};
 use crate::error::{check_positive, check_range, Error, Result};
 use serde::{Deserialize, Serialize};
@@ -9,6 +8,27 @@ use serde::{Deserialize, Serialize};
 /// Highest oil temperature accepted, degC (mineral and PAO gear oils oxidise fast above it,
 /// and the ASTM D341 fit is extrapolated beyond 100 degC).
 pub const MAX_OIL_TEMPERATURE_C: f64 = 200.0;
+
+/// Base oil of a lubricant: what sets the defaults of the friction's lubricant factor, the
+/// pressure-viscosity correlation, the pour point, the density and the conductivity.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BaseOil {
+    /// Mineral (paraffinic) oil.
+    Mineral,
+    /// Polyalphaolefin (synthetic).
+    Pao,
+}
+
+impl BaseOil {
+    /// The TOML name.
+    pub fn name(&self) -> &'static str {
+        match self {
+            BaseOil::Mineral => "mineral",
+            BaseOil::Pao => "pao",
+        }
+    }
+}
 
 /// How the friction coefficient along the path is found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -144,77 +164,7 @@ pub fn roughness_m(gc: &GearConfig) -> (f64, f64) {
     (ra, rq)
 }
 
-/// Check the lubrication keys of the whole configuration (called by
-/// [`crate::config::Config::validate`]): ranges always; the oil, a positive roughness and the
-/// temperature range when `[lubricant]` is there; `[lubricant]` when `[wear] law = "lambda"`.
-pub fn validate_config(c: &Config) -> Result<()> {
-    for (name, gc) in [("driving", &c.gear.driving), ("driven", &c.gear.driven)] {
-        for (key, v) in [
-            ("roughness_ra_um", gc.roughness_ra_um),
-            ("roughness_rq_um", gc.roughness_rq_um),
-        ] {
-            if let Some(v) = v {
-                let field = format!("gear.{name}.{key}");
-                check_range(&field, v, 0.0, 10.0)?;
-                if v == 0.0 && (c.lubricant.is_some() || c.wear.law == WearLawName::Lambda) {
-                    return Err(Error::invalid(
-                        field,
-                        v,
-                        "(0, 10] um with [lubricant] (lambda = h_min / roughness)",
-                    ));
-                }
-            }
-        }
-    }
-    validate_material(&c.material)?;
-    validate_wear_law(&c.wear, c.lubricant.is_some())?;
-    if let Some(l) = &c.lubricant {
-        let oil = Oil::from_config(l)?;
-        check_range(
-            "lubricant.oil_temperature_c",
-            l.oil_temperature_c,
-            oil.pour_point_c,
-            MAX_OIL_TEMPERATURE_C,
-        )
-        .map_err(|_| {
-            Error::invalid(
-                "lubricant.oil_temperature_c",
-                l.oil_temperature_c,
-                format!(
-                    "[{} (the pour point), {MAX_OIL_TEMPERATURE_C}] degC",
-                    oil.pour_point_c
-                ),
-            )
-        })?;
-        let opt = |k: &str, v: Option<f64>, lo: f64, hi: f64| -> Result<()> {
-            if let Some(v) = v {
-                check_range(&format!("lubricant.{k}"), v, lo, hi)?;
-            }
-            Ok(())
-        };
-        opt("bulk_temperature_c", l.bulk_temperature_c, -60.0, 400.0)?;
-        opt(
-            "scuffing_temperature_c",
-            l.scuffing_temperature_c,
-            0.0,
-            1000.0,
-        )?;
-        opt("lubricant_factor", l.lubricant_factor, 0.1, 5.0)?;
-        opt("friction_coefficient", l.friction_coefficient, 0.0, 1.0)?;
-        opt("boundary_friction", l.boundary_friction, 0.0, 1.0)?;
-        opt("full_film_friction", l.full_film_friction, 0.0, 1.0)?;
-        if l.friction == FrictionLaw::Constant && l.friction_coefficient.is_none() {
-            return Err(Error::invalid(
-                "lubricant.friction_coefficient",
-                "missing",
-                "a coefficient in [0, 1] (required with friction = \"constant\")",
-            ));
-        }
-    }
-    Ok(())
-}
-
-fn validate_material(m: &MaterialConfig) -> Result<()> {
+pub(super) fn validate_material(m: &MaterialConfig) -> Result<()> {
     for (key, v, hi) in [
         (
             "thermal_conductivity_w_per_m_k",
@@ -239,7 +189,7 @@ fn validate_material(m: &MaterialConfig) -> Result<()> {
     Ok(())
 }
 
-fn validate_wear_law(w: &WearConfig, lubricated: bool) -> Result<()> {
+pub(super) fn validate_wear_law(w: &WearConfig, lubricated: bool) -> Result<()> {
     if w.law == WearLawName::Lambda && !lubricated {
         return Err(Error::invalid(
             "wear.law",

@@ -16,6 +16,7 @@
 //! - [`stress`]: subsurface stresses under a Hertz line contact with friction.
 //! - [`path`]: everything along the path of contact ([`analyse`] builds the whole result).
 
+pub mod check;
 pub mod config;
 pub mod film;
 pub mod friction;
@@ -23,9 +24,12 @@ pub mod oil;
 pub mod path;
 pub mod stress;
 
+pub use check::validate_config;
+pub use config::BaseOil;
 pub use config::{
-    commented_toml, gear_extra_toml, material_extra_toml, validate_config, wear_extra_toml,
-    FrictionLaw, LubricantConfig, DEFAULT_ROUGHNESS_RA_UM, STEEL_THERMAL_CONDUCTIVITY_W_PER_M_K,
+    commented_toml, gear_extra_toml, material_extra_toml, wear_extra_toml, FrictionLaw,
+    LubricantConfig, DEFAULT_ROUGHNESS_RA_UM, STEEL_THERMAL_CONDUCTIVITY_W_PER_M_K,
 };
-pub use oil::{BaseOil, Oil, BUILT_IN_OILS};
+pub use oil::{Oil, BUILT_IN_OILS};
+
 pub use path::{analyse, ohlendorf_loss_factor, Lubrication, Tribology, TribologyPoint};

@@ -1,30 +1,10 @@
 //! The oil: viscosity at temperature (ASTM D341, Walther), density, the pressure-viscosity
 //! and temperature-viscosity coefficients, and the built-in table of common gear oils.
 
+pub use super::config::BaseOil;
 use super::config::LubricantConfig;
 use crate::error::{check_range, Error, Result};
-use serde::{Deserialize, Serialize};
-
-/// Base oil of a lubricant: what sets the defaults of the friction's lubricant factor, the
-/// pressure-viscosity correlation, the pour point, the density and the conductivity.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum BaseOil {
-    /// Mineral (paraffinic) oil.
-    Mineral,
-    /// Polyalphaolefin (synthetic).
-    Pao,
-}
-
-impl BaseOil {
-    /// The TOML name.
-    pub fn name(&self) -> &'static str {
-        match self {
-            BaseOil::Mineral => "mineral",
-            BaseOil::Pao => "pao",
-        }
-    }
-}
+use serde::Serialize;
 
 /// One built-in oil: name, base, nu40 and nu100 (mm^2/s), density at 15 degC (kg/m^3).
 /// Typical values of the grade (mineral: viscosity index about 95; PAO: about 145), not one
