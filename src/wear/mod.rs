@@ -34,7 +34,6 @@ pub mod duty_cycle;
 pub mod duty_cycle_csv;
 pub mod dynamic;
 pub mod law;
-pub mod scenario_files;
 pub mod scenarios;
 pub mod study;
 

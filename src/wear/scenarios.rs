@@ -56,6 +56,7 @@ use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
 
 pub mod adaptive;
+pub mod files;
 
 /// Format tag of the checkpoint file.
 /// `-4`: a scenario may carry its sampled oil temperature, roughness, viscosity grade and
@@ -261,10 +262,10 @@ pub struct EnsembleState {
     /// Not in `checkpoint.json`: each block's records are a file of their own ([`load_state`]).
     #[serde(skip)]
     pub records: Vec<Vec<BlockReport>>,
-    /// SHA-256 of each finished block's file ([`super::scenario_files`]).
+    /// SHA-256 of each finished block's file ([`files`]).
     #[serde(default)]
     pub block_sha256: Vec<String>,
-    /// SHA-256 of this state's JSON without this field ([`super::scenario_files::seal`]).
+    /// SHA-256 of this state's JSON without this field ([`files::seal`]).
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub sha256: String,
 }
@@ -600,11 +601,11 @@ pub fn run(
     run_shard(config, spec, Shard::WHOLE, backend, dir, stop_after)
 }
 
-/// Claim `dir` as a scenario run's `--out` ([`super::scenario_files::claim`]): foreign files
+/// Claim `dir` as a scenario run's `--out` ([`files::claim`]): foreign files
 /// refused without `force`, a finished run of this command replaced, an unfinished one only
 /// continued with `resume`.
 pub fn claim_out(dir: &Path, force: bool, resume: bool) -> Result<crate::io::outdir::OutputDir> {
-    super::scenario_files::claim(dir, force, resume, true)
+    files::claim(dir, force, resume, true)
 }
 
 /// Check that `shard` can run `spec` (no empty shard).
@@ -673,7 +674,7 @@ pub fn run_shard(
                 )));
             }
             load_blocks(dir, &mut s)?;
-            super::scenario_files::verify(dir, &s)?;
+            files::verify(dir, &s)?;
             s
         }
         None => {
@@ -769,9 +770,9 @@ fn write_compact<T: Serialize>(path: &Path, value: &T) -> Result<String> {
     Ok(crate::ensemble::checkpoint::sha256_hex(&bytes))
 }
 
-/// Seal the state ([`super::scenario_files::seal`]) and write it as the checkpoint.
+/// Seal the state ([`files::seal`]) and write it as the checkpoint.
 fn write_sealed(path: &Path, st: &mut EnsembleState) -> Result<()> {
-    st.sha256 = super::scenario_files::seal(st)?;
+    st.sha256 = files::seal(st)?;
     write_compact(path, st).map(|_| ())
 }
 
@@ -803,7 +804,7 @@ fn save_block(dir: &Path, st: &EnsembleState, b: usize, records: &[BlockReport])
 
 /// The state a run left in `dir`: its `checkpoint.json` with the records of its finished blocks
 /// (`blocks/`), checked against each other; `None` when there is no checkpoint. (Their
-/// SHA-256s are checked by [`super::scenario_files::verify`].)
+/// SHA-256s are checked by [`files::verify`].)
 pub fn load_state(dir: &Path) -> Result<Option<EnsembleState>> {
     let Some(mut s) = read_checkpoint(dir)? else {
         return Ok(None);
@@ -1014,7 +1015,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path, force: bool) -> Result<ScenarioResult
         }
     }
     for (s, d) in &shards {
-        super::scenario_files::verify(d, s)?;
+        files::verify(d, s)?;
     }
     // A merge's --out stays new-or-empty (or --force): a merged result is not rerun in place.
     let _lock = crate::io::outdir::OutputDir::for_files(out, "merge", force, &FILES)?;

@@ -14,7 +14,7 @@
 //! **Files.** After every round the profiles accepted in it (`{scenario, report}` in scenario
 //! order) are written once to `blocks/bNNNNN.json` (`N` the round), then the machines to
 //! `checkpoint.json` (format [`ADAPTIVE_CHECKPOINT_FORMAT`]), sealed with SHA-256 as the
-//! uniform run's ([`super::super::scenario_files`]). A scenario's `r`-th evaluation is in
+//! uniform run's ([`super::files`]). A scenario's `r`-th evaluation is in
 //! round `r` whatever else runs, so a shard's round files are the unsharded run's rows of its
 //! scenarios, and a merge concatenates them per round.
 //!
@@ -50,7 +50,7 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Format tag of the adaptive run's checkpoint (and of its round files).
-pub const ADAPTIVE_CHECKPOINT_FORMAT: &str = super::super::scenario_files::ADAPTIVE_FORMAT;
+pub const ADAPTIVE_CHECKPOINT_FORMAT: &str = super::files::ADAPTIVE_FORMAT;
 
 /// The checkpoint's largest share of a run's time: it is rewritten after a round once the
 /// rounds since the last write took `1 / CHECKPOINT_SHARE` times that write (every round
@@ -1078,7 +1078,7 @@ pub fn read_state(dir: &Path) -> Result<Option<AdaptiveEnsembleState>> {
     let want = std::mem::take(&mut s.sha256);
     let sealed = !want.is_empty() && sealed_bytes(&s)?.1 == want;
     s.sha256 = want;
-    super::super::scenario_files::verify_parts(dir, sealed, &s.block_sha256, s.rounds_done)?;
+    super::files::verify_parts(dir, sealed, &s.block_sha256, s.rounds_done)?;
     if s.machines.len() != s.scenarios.len() || s.scenarios_total != s.scenarios.len() {
         return Err(Error::Inconsistent(format!(
             "{}: its machines do not match its scenarios; rerun it with --force",

@@ -1,4 +1,4 @@
-//! The integrity of a scenario run's files ([`super::scenarios`]) and the output-directory
+//! The integrity of a scenario run's files ([`super`]) and the output-directory
 //! rule for them.
 //!
 //! **Seals.** Every block file's SHA-256 is recorded in `checkpoint.json` when the block is
@@ -13,13 +13,13 @@
 //! recognised by the checkpoint's format tag: a finished run is replaced on a rerun, an
 //! unfinished one needs `--resume` (or `--force`), and any other file is foreign.
 
-use super::scenarios::{EnsembleState, BLOCKS, CHECKPOINT, CHECKPOINT_FORMAT, FILES};
+use super::{EnsembleState, BLOCKS, CHECKPOINT, CHECKPOINT_FORMAT, FILES};
 use crate::ensemble::checkpoint::sha256_hex;
 use crate::error::{Error, Result};
 use crate::io::outdir::{Earlier, OutputDir, Rerun};
 use std::path::Path;
 
-/// Format tag of an adaptive scenario run's checkpoint ([`super::scenarios::adaptive`]).
+/// Format tag of an adaptive scenario run's checkpoint ([`super::adaptive`]).
 /// `-2`: a scenario may carry its sampled lubrication and speed (as the uniform format's
 /// `-4`).
 pub const ADAPTIVE_FORMAT: &str = "gearwear-dynamic-wear-adaptive-checkpoint-2";
@@ -128,11 +128,11 @@ pub fn earlier(dir: &Path) -> Earlier {
 /// is one the run writes.
 pub fn owned(name: &str) -> bool {
     FILES.contains(&name)
-        || name == super::scenarios::TRANSITIONS_CSV
+        || name == super::TRANSITIONS_CSV
         || name == "blocks/"
         || name.strip_prefix("blocks/").is_some_and(|n| {
             // A kill during an atomic write leaves its temporary beside the block files.
-            super::scenarios::is_block_file(n) || crate::io::outdir::is_temp(n)
+            super::is_block_file(n) || crate::io::outdir::is_temp(n)
         })
 }
 
