@@ -33,8 +33,13 @@
 //! midpoint one dynamic solve from the lower end's dynamic state, until the bracket is at
 //! most `max(resolution cycles_high, RESOLUTION_FLOOR_OF_RUN N)`. A further change inside the
 //! same step (the upper end of the first bracket differs from the accepted end) is located
-//! the same way. Consecutive switches back and forth between two classes (A -> B -> A ...)
-//! are one multistable band: its first and last switch.
+//! the same way. The step's transition in the list is from the class of the accepted profile
+//! at its start to that at its end, from the first switch's lower bracket end to the last
+//! switch's upper one ([`step_transition`]): a midpoint's class met on the way (solved from
+//! the lower end's dynamic state while the attractor changes, often `quasi-periodic` or
+//! `unresolved`) is not a class of an accepted profile and is not listed. Consecutive
+//! switches back and forth between two classes (A -> B -> A ...) over accepted steps are one
+//! multistable band: its first and last switch.
 
 use super::{
     check_params, class_label, BlockReport, Evaluation, ForceSource, LoopState, WearLoop,
@@ -325,7 +330,8 @@ impl Ctx<'_> {
             let (from, to) = (label(&ev), label(&ev_next));
             if from != to {
                 let k = [ev.shares.as_slice(), ev2.shares.as_slice()];
-                raw.extend(self.locate(&state, start1, k, h, &from, &to, &mut stats)?);
+                let located = self.locate(&state, start1, k, h, &from, &to, &mut stats)?;
+                raw.extend(step_transition(&located));
             }
             stats.accept(h, err, ratio);
             if stats.accepted > MAX_BLOCKS {
@@ -488,6 +494,23 @@ impl Transition {
             switches: 1,
         }
     }
+}
+
+/// One accepted step's located switches (from [`Bracket::locate`], in order) as the step's one
+/// transition: from the class of the accepted profile at its start (the first switch's `from`)
+/// to that at its end (the last switch's `to`), bracketed by the first switch's `cycles_low`
+/// and the last one's `cycles_high`. The classes the bisection met in between (a midpoint's
+/// class, solved from the lower end's dynamic state, on the way through the change) stay in
+/// the located list the regime map reads; the transition list is that of the accepted
+/// profiles, so its labels are the classes of the steps on either side. `None`: no switch.
+pub(crate) fn step_transition(located: &[Transition]) -> Option<Transition> {
+    let (first, last) = (located.first()?, located.last()?);
+    Some(Transition::single(
+        &first.from,
+        &last.to,
+        first.cycles_low,
+        last.cycles_high,
+    ))
 }
 
 /// Consecutive switches back and forth between the same two classes merged into one band

@@ -31,7 +31,7 @@
 
 use super::adaptive::{
     is_worn_through, label, max_depth_m, max_diff_m, merge_bands, relative_difference, sequence,
-    AdaptiveSpec, Bracket, Transition, RESOLUTION_FLOOR_OF_RUN,
+    step_transition, AdaptiveSpec, Bracket, Transition, RESOLUTION_FLOOR_OF_RUN,
 };
 use super::{
     check_params, class_label, BlockReport, Evaluation, LoopState, PairProfiles, WearLoop,
@@ -225,9 +225,13 @@ impl WearLoop {
 pub struct DutyRun {
     /// Per bin, its figures at every accepted profile (the unworn first, the final last).
     pub records: Vec<Vec<BlockReport>>,
-    /// Per bin, its located transitions (bands merged).
+    /// Per bin, its transitions between accepted profiles: one per accepted step whose class
+    /// changes, from the class at its start to that at its end (the classes of the records on
+    /// either side), bracketed by the bisection ([`super::adaptive::step_transition`]); bands
+    /// merged.
     pub transitions: Vec<Vec<Transition>>,
-    /// Per bin, the transitions as located (unmerged; for the cycle grid).
+    /// Per bin, every switch the bisection located, the midpoints' own classes included
+    /// (unmerged; for the cycle grid).
     #[serde(skip)]
     pub located: Vec<Vec<Transition>>,
     /// The final profile.
@@ -407,6 +411,7 @@ impl DutyLoop<'_> {
         let mut records: Vec<Vec<BlockReport>> =
             ev.iter().map(|e| vec![e.report.clone()]).collect();
         let (mut raw, mut parts) = (vec![Vec::new(); n], vec![0.0; n]);
+        let mut per_step: Vec<Vec<Transition>> = vec![Vec::new(); n];
         let mut fast_err: f64 = 0.0;
         let h = self.first_step(&profile, &ev, delta);
         let mut st = Stepping {
@@ -429,6 +434,7 @@ impl DutyLoop<'_> {
                 let (from, to) = (label(&st.ev[i]), label(&ev_next[i]));
                 if from != to {
                     let k = [&st.ev, &step.k2];
+                    let at = raw[i].len();
                     raw[i].extend(self.locate(
                         i,
                         &st.profile,
@@ -439,6 +445,7 @@ impl DutyLoop<'_> {
                         (&from, &to),
                         &mut stats,
                     )?);
+                    per_step[i].extend(step_transition(&raw[i][at..]));
                 }
                 parts[i] += self.part(&st.profile, i, &step.mean[i], w[i] * st.h);
             }
@@ -459,7 +466,7 @@ impl DutyLoop<'_> {
             }
             (st.profile, st.starts, st.ev) = (step.profile, step.starts2, ev_next);
         }
-        Ok(self.finish(st, records, raw, parts, stats, delta, fast_err))
+        Ok(self.finish(st, records, [raw, per_step], parts, stats, delta, fast_err))
     }
 
     /// One attempted step from `st`: `None` when rejected (`st.h` shrunk), else its pieces.
@@ -589,7 +596,7 @@ impl DutyLoop<'_> {
         &self,
         st: Stepping,
         mut records: Vec<Vec<BlockReport>>,
-        raw: Vec<Vec<Transition>>,
+        [raw, per_step]: [Vec<Vec<Transition>>; 2],
         parts: Vec<f64>,
         stats: StepStats,
         delta: f64,
@@ -607,7 +614,7 @@ impl DutyLoop<'_> {
         let total: f64 = parts.iter().sum();
         DutyRun {
             records,
-            transitions: raw.iter().cloned().map(merge_bands).collect(),
+            transitions: per_step.into_iter().map(merge_bands).collect(),
             located: raw,
             state,
             final_states,
