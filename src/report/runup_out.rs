@@ -82,6 +82,9 @@ pub fn runup_text(
             sig(r.slowest_steps_per_period, 4),
             r.windows.len()
         );
+        if let Some(c) = &r.convergence {
+            let _ = writeln!(s, "  {}", c.verdict);
+        }
         if r.jumps.is_empty() {
             let _ = writeln!(s, "  no jump of the envelope");
         }

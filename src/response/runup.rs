@@ -34,6 +34,12 @@
 //! `x`, the dynamic factor (largest drive-side force over `F_m`), the contact-loss and
 //! back-contact fractions, at the speed of its middle ([`RampWindow`]). Jumps between branches
 //! are steps of the envelope ([`find_jumps`]).
+//!
+//! **Step check** (`--check-convergence`, [`runup_checked`]): the same ramp at `2S`, its
+//! envelope window by window and its jumps' speeds against the run's, with the stated
+//! tolerances [`CONVERGENCE_ENVELOPE_TOL`] and [`CONVERGENCE_JUMP_TOL`]; beyond them the run is
+//! reported as not converged (`simulate --check-convergence`'s rule: a flagged field, not an
+//! error).
 
 use super::runup_profile::SpeedProfile;
 use crate::dynamics::model::{consts_in, fastest_rate_check, Model, ModelKind, SVec};
@@ -166,6 +172,206 @@ pub struct RunupRun {
     pub omega_ref: f64,
     /// Steps per mesh period at the smallest `w_h` (`S w_ref / w_min`).
     pub slowest_steps_per_period: f64,
+    /// The step check against the same ramp at `2S` ([`runup_checked`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub convergence: Option<RunupConvergence>,
+}
+
+/// `--check-convergence`: the envelope of the `2S` rerun within this fraction of its largest
+/// peak-to-peak, window by window (the windows next to a jump left out: a jump is compared by
+/// its speed) ...
+pub const CONVERGENCE_ENVELOPE_TOL: f64 = 0.02;
+/// ... the same number of jumps, each within this fraction of its `w_h`, or within the speed
+/// the ramp passes in two hops where that is larger (the windows place a jump no finer).
+pub const CONVERGENCE_JUMP_TOL: f64 = 1e-3;
+
+/// The RK4 step check of a ramp: the same ramp at twice the steps per period (the same
+/// stiffness evaluation, the same windows in mesh periods), compared window by window.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunupConvergence {
+    /// `S` of the run.
+    pub steps_per_period: u32,
+    /// `2S` of the check.
+    pub steps_per_period_doubled: u32,
+    /// Windows compared (those of both runs at the same first mesh period, less those within
+    /// `2 ceil(window / hop)` windows of a jump of either run).
+    pub windows_compared: usize,
+    /// Largest difference of the envelope (`x_max` or `x_min`) of a compared window.
+    pub envelope_max_difference: f64,
+    /// That over the largest peak-to-peak of the `2S` run's windows.
+    pub envelope_relative_difference: f64,
+    /// [`CONVERGENCE_ENVELOPE_TOL`].
+    pub envelope_tolerance: f64,
+    /// Jumps of the run.
+    pub jumps: usize,
+    /// Jumps of the `2S` run.
+    pub jumps_doubled: usize,
+    /// Largest difference of a jump's `w_h` (the `k`-th against the `k`-th; absent when the
+    /// counts differ).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jump_max_omega_difference: Option<f64>,
+    /// The tolerance on it: the larger of [`CONVERGENCE_JUMP_TOL`] times the largest jump's
+    /// `w_h` and the largest change of `w_h` over two hops.
+    pub jump_omega_tolerance: f64,
+    /// True when the envelope and the jumps are within their tolerances.
+    pub converged: bool,
+    /// The verdict in words.
+    pub verdict: String,
+}
+
+/// [`runup`], and with `check_convergence` the same ramp at `2S` compared with it
+/// ([`check_convergence`]) in `convergence`.
+pub fn runup_checked(spec: &RunupSpec, check_convergence: bool) -> Result<RunupRun> {
+    let mut run = runup(spec)?;
+    if check_convergence {
+        run.convergence = Some(self::check_convergence(spec, &run)?);
+    }
+    Ok(run)
+}
+
+/// Rerun `spec` at twice its steps per period and compare with its `run` ([`compare_runs`]).
+/// A tabulated curve is interpolated the same at `2S` (its nodes must be a multiple of `4S`:
+/// an even `--table-oversample`), so the difference is the step's alone.
+pub fn check_convergence(spec: &RunupSpec, run: &RunupRun) -> Result<RunupConvergence> {
+    let s = spec.steps_per_period;
+    let s2 = s.checked_mul(2).ok_or_else(|| {
+        Error::invalid(
+            "steps_per_period",
+            s,
+            "small enough to double (--check-convergence)",
+        )
+    })?;
+    if let PhaseCurve::Table(t) = &spec.curve {
+        let n = 4 * s as usize;
+        if t.nodes() % n != 0 {
+            return Err(Error::invalid(
+                "--table-oversample",
+                format!(
+                    "{} (a table of {} nodes)",
+                    t.nodes() / (2 * s as usize),
+                    t.nodes()
+                ),
+                format!(
+                    "an even number with --check-convergence (the 2S = {s2} rerun interpolates \
+                     the same table, whose nodes must be a multiple of its 4S = {n})"
+                ),
+            ));
+        }
+    }
+    let fine = runup(&RunupSpec {
+        steps_per_period: s2,
+        ..spec.clone()
+    })?;
+    Ok(compare_runs(spec, run, &fine))
+}
+
+/// Compare `run` (at `spec`'s `S`) with `fine` (the same ramp at `2S`): see
+/// [`RunupConvergence`].
+pub fn compare_runs(spec: &RunupSpec, run: &RunupRun, fine: &RunupRun) -> RunupConvergence {
+    let r = (spec.window_periods as usize).div_ceil(spec.hop_periods.max(1) as usize);
+    let near = |ws: &[RampWindow], tau: f64| {
+        ws.partition_point(|w| w.tau < tau)
+            .min(ws.len().saturating_sub(1))
+    };
+    let excluded: Vec<usize> = run
+        .jumps
+        .iter()
+        .chain(&fine.jumps)
+        .map(|j| near(&run.windows, j.tau))
+        .collect();
+    let (mut compared, mut diff) = (0, 0.0_f64);
+    for (i, w) in run.windows.iter().enumerate() {
+        if excluded.iter().any(|&k| i.abs_diff(k) <= 2 * r) {
+            continue;
+        }
+        let k = fine
+            .windows
+            .partition_point(|f| f.first_period < w.first_period);
+        let Some(f) = fine
+            .windows
+            .get(k)
+            .filter(|f| f.first_period == w.first_period)
+        else {
+            continue;
+        };
+        compared += 1;
+        diff = diff
+            .max((w.x_max - f.x_max).abs())
+            .max((w.x_min - f.x_min).abs());
+    }
+    let scale = fine
+        .windows
+        .iter()
+        .map(RampWindow::peak_to_peak)
+        .fold(0.0, f64::max);
+    let rel = if scale > 0.0 { diff / scale } else { 0.0 };
+    let hop_omega = run
+        .windows
+        .windows(2)
+        .map(|p| (p[1].omega - p[0].omega).abs())
+        .fold(0.0, f64::max);
+    let jump_omega = run
+        .jumps
+        .iter()
+        .chain(&fine.jumps)
+        .map(|j| j.omega)
+        .fold(0.0, f64::max);
+    let jump_tol = (CONVERGENCE_JUMP_TOL * jump_omega).max(2.0 * hop_omega);
+    let jump_diff = (run.jumps.len() == fine.jumps.len()).then(|| {
+        run.jumps
+            .iter()
+            .zip(&fine.jumps)
+            .map(|(a, b)| (a.omega - b.omega).abs())
+            .fold(0.0, f64::max)
+    });
+    let env_ok = rel <= CONVERGENCE_ENVELOPE_TOL;
+    let jumps_ok = jump_diff.is_some_and(|d| d <= jump_tol);
+    let s = spec.steps_per_period;
+    let mut why = format!(
+        "at 2S = {} steps per period the envelope differs by {} % of its largest peak-to-peak \
+         (tolerance {} %, {} windows compared)",
+        2 * s,
+        crate::io::text::sig(100.0 * rel, 3),
+        crate::io::text::sig(100.0 * CONVERGENCE_ENVELOPE_TOL, 3),
+        compared
+    );
+    match jump_diff {
+        Some(d) => why.push_str(&format!(
+            ", the jumps ({}) by at most {} in w_h (tolerance {})",
+            run.jumps.len(),
+            crate::io::text::sig(d, 3),
+            crate::io::text::sig(jump_tol, 3)
+        )),
+        None => why.push_str(&format!(
+            ", and it has {} jumps against the run's {}",
+            fine.jumps.len(),
+            run.jumps.len()
+        )),
+    }
+    let converged = env_ok && jumps_ok;
+    let verdict = if converged {
+        format!("converged in the step: {why}")
+    } else {
+        format!(
+            "NOT converged in the step: {why}; raise [dynamics] steps_per_period (now {s}) and \
+             check again (a difference that stays as S grows is the motion's own sensitivity, \
+             an irregular branch, not the step's)"
+        )
+    };
+    RunupConvergence {
+        steps_per_period: s,
+        steps_per_period_doubled: 2 * s,
+        windows_compared: compared,
+        envelope_max_difference: diff,
+        envelope_relative_difference: rel,
+        envelope_tolerance: CONVERGENCE_ENVELOPE_TOL,
+        jumps: run.jumps.len(),
+        jumps_doubled: fine.jumps.len(),
+        jump_max_omega_difference: jump_diff,
+        jump_omega_tolerance: jump_tol,
+        converged,
+        verdict,
+    }
 }
 
 impl RunupSpec {
@@ -552,6 +758,7 @@ fn run<M: Model>(spec: &RunupSpec) -> Result<RunupRun> {
         step_tau: hs.h,
         omega_ref: w_ref,
         slowest_steps_per_period: s as f64 * w_ref / w_min,
+        convergence: None,
     })
 }
 
