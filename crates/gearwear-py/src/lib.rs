@@ -490,6 +490,225 @@ fn wear<'py>(
     Ok(d.into_any())
 }
 
+/// A library error whose field is a CLI flag (`--wear-tol`) named as the keyword argument
+/// (`wear_tol`), for the functions whose checks the library does under the CLI's names.
+fn py_kw_err(e: Error) -> PyErr {
+    match e {
+        Error::InvalidInput {
+            field,
+            value,
+            allowed,
+        } if field.starts_with("--") => py_err(Error::InvalidInput {
+            field: field[2..].replace('-', "_"),
+            value,
+            allowed,
+        }),
+        other => py_err(other),
+    }
+}
+
+/// A non-negative integer keyword argument as `u32`, naming it.
+fn u32_arg(name: &str, v: i64) -> PyResult<u32> {
+    u32::try_from(v).map_err(|_| {
+        py_err(Error::invalid(
+            name,
+            v,
+            format!("an integer in [0, {}]", u32::MAX),
+        ))
+    })
+}
+
+/// The wear–dynamics loop over the config's ``[duty_cycle]`` (``gearwear wear --dynamic``
+/// with a duty cycle; issue 22): every adaptive wear step solves the dynamics of every bin at
+/// the current profile, each at ``F_m T_i / T`` and ``w_h n_i / n``, and advances the profiles
+/// by the share-weighted increments.
+///
+/// ``cycles``: the run's load cycles (default ``[wear] cycles``, or the bins' ``cycles``);
+/// ``load``: the mean load F_m at the ``[operating]`` torque (default ``dynamics.load``);
+/// ``steps_per_period``, ``periods``, ``transient``: each solve's RK4 steps per mesh period,
+/// mesh periods and discarded periods (default ``[dynamics]``); ``series_periods``: recorded
+/// periods per solve (default 240); ``wear_tol``, ``regime_resolution``: the controller's
+/// tolerance and the transition bracket; ``check_convergence``: rerun at a quarter of the
+/// tolerance; ``equivalent_torque``: also the dynamics at the spectrum's equivalent single
+/// torque; ``exact_every``: compare the fast worn stiffness with the exact one every that many
+/// accepted steps (0: never; default 10, as the CLI).
+///
+/// Returns the dict of ``gearwear wear --dynamic --json`` with that ``[duty_cycle]``
+/// (``bins`` with each bin's ``steps``, ``transitions`` and final class, ``profiles``,
+/// ``adaptive``, ``parameters``), key for key.
+#[pyfunction]
+#[pyo3(signature = (config = None, *, cycles = None, load = None, steps_per_period = None,
+    periods = None, transient = None, series_periods = 240, wear_tol = None,
+    regime_resolution = None, check_convergence = false, equivalent_torque = false,
+    exact_every = 10))]
+#[allow(clippy::too_many_arguments)]
+fn wear_dynamic_duty<'py>(
+    py: Python<'py>,
+    config: Option<PyRef<'py, PyConfig>>,
+    cycles: Option<f64>,
+    load: Option<f64>,
+    steps_per_period: Option<i64>,
+    periods: Option<i64>,
+    transient: Option<i64>,
+    series_periods: i64,
+    wear_tol: Option<f64>,
+    regime_resolution: Option<f64>,
+    check_convergence: bool,
+    equivalent_torque: bool,
+    exact_every: i64,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gearwear::wear::dynamic::{adaptive, duty, DynamicWearSpec};
+    let (c, _) = gearwear::wear::duty_cycle_csv::resolve(&config_of(config)).map_err(py_err)?;
+    let Some(dc) = &c.duty_cycle else {
+        return Err(py_err(Error::invalid(
+            "config.duty_cycle",
+            "absent",
+            "a [duty_cycle] section (the constant-load loop is `gearwear wear --dynamic`)",
+        )));
+    };
+    let cycles = gearwear::wear::duty_cycle::total_cycles(&c, dc, cycles).map_err(py_kw_err)?;
+    let a = adaptive::AdaptiveSpec::new(
+        wear_tol.unwrap_or(adaptive::DEFAULT_WEAR_TOL),
+        regime_resolution.unwrap_or(adaptive::DEFAULT_REGIME_RESOLUTION),
+    )
+    .map_err(py_kw_err)?;
+    if let Some(v) = load {
+        gearwear::ensemble::param::Param::Load
+            .check("load", v)
+            .map_err(py_err)?;
+    }
+    let d = &c.dynamics;
+    let series_periods = u32_arg("series_periods", series_periods)?;
+    if series_periods == 0 {
+        return Err(py_err(Error::invalid("series_periods", 0, ">= 1")));
+    }
+    let spec = DynamicWearSpec {
+        cycles,
+        blocks: gearwear::wear::dynamic::check_blocks(cycles, None, None).map_err(py_kw_err)?,
+        exact_every: u32_arg("exact_every", exact_every)? as usize,
+        params: gearwear::dynamics::TrajectoryParams {
+            load: load.unwrap_or(d.load),
+            ..d.params()
+        },
+        psi_rad: d.psi_rad,
+        settings: gearwear::dynamics::IntegrationSettings {
+            steps_per_period: steps_per_period
+                .map_or(Ok(d.steps_per_period), |v| u32_arg("steps_per_period", v))?,
+            periods: periods.map_or(Ok(d.periods), |v| u32_arg("periods", v))?,
+            transient: transient.map_or(Ok(d.transient), |v| u32_arg("transient", v))?,
+            ..gearwear::dynamics::IntegrationSettings::default()
+        },
+        series_periods,
+        check_convergence,
+        adaptive: Some(a),
+    };
+    let r = py
+        .detach(|| {
+            duty::run(
+                &c,
+                &spec,
+                a,
+                equivalent_torque,
+                &gearwear::backend::CpuBackend::new(),
+            )
+        })
+        .map_err(py_kw_err)?;
+    to_py(py, &r)
+}
+
+/// Run-up and coast-down through the resonances (``gearwear runup``; issue 22): the model
+/// integrated on the CPU (f64) while the speed ramps, the phase the integral of the mesh
+/// frequency, beside the stationary response.
+///
+/// ``from_rpm``, ``to_rpm``: driven-gear speeds at the ends of a linear ramp; ``over``: its
+/// duration, s, or ``over_periods``: in mesh periods; ``profile``: a CSV speed profile
+/// (``time_s, driven_speed_rpm``) instead; ``direction``: ``"up"``, ``"down"`` or ``"both"``;
+/// ``model``: the dynamic model (default ``[dynamics] model``); ``load``: mean load F_m;
+/// ``wear_cycles``: wear cycles of the stiffness state; ``settle_periods``: mesh periods at
+/// the start speed before the ramp; ``window_periods``, ``hop_periods``: the sliding window
+/// and its hop, mesh periods; ``table_oversample``: a tabulated curve at this many times the
+/// 2S nodes; ``stationary``: values of the stationary response beside the ramps (0: none);
+/// ``check_convergence``: every ramp also at twice the steps per period, compared (its
+/// ``convergence`` per ramp).
+///
+/// Returns the dict of ``gearwear runup --json`` (``ramps`` with each ramp's ``jumps``, the
+/// inputs, ``stationary_jumps``), each ramp with ``per_window`` added: a dict of float64 arrays
+/// per window (``time_s``, ``omega``, ``driven_speed_rpm``, ``x_min``, ``x_max``,
+/// ``peak_to_peak``, ``mean``, ``rms``, ``dynamic_factor``, ``contact_loss_fraction``,
+/// ``back_contact_fraction``), the columns of ``runup.csv``.
+#[pyfunction]
+#[pyo3(signature = (config = None, *, from_rpm = None, to_rpm = None, over = None,
+    over_periods = None, profile = None, direction = "both", model = None, load = None,
+    wear_cycles = 0.0, settle_periods = 200, window_periods = 10, hop_periods = 2,
+    table_oversample = 8, stationary = 41, check_convergence = false))]
+#[allow(clippy::too_many_arguments)]
+fn runup<'py>(
+    py: Python<'py>,
+    config: Option<PyRef<'py, PyConfig>>,
+    from_rpm: Option<f64>,
+    to_rpm: Option<f64>,
+    over: Option<f64>,
+    over_periods: Option<f64>,
+    profile: Option<PathBuf>,
+    direction: &str,
+    model: Option<&str>,
+    load: Option<f64>,
+    wear_cycles: f64,
+    settle_periods: i64,
+    window_periods: i64,
+    hop_periods: i64,
+    table_oversample: i64,
+    stationary: i64,
+    check_convergence: bool,
+) -> PyResult<Bound<'py, PyAny>> {
+    use gearwear::report::runup_inputs::{prepare, RunupInputs};
+    let c = config_of(config);
+    let inputs = RunupInputs {
+        from_rpm,
+        to_rpm,
+        over_s: over,
+        over_periods,
+        profile,
+        direction: direction.to_string(),
+        model: parse_model(model)?,
+        load,
+        wear_cycles,
+        settle_periods: u32_arg("settle_periods", settle_periods)?,
+        window_periods: u32_arg("window_periods", window_periods)?,
+        hop_periods: u32_arg("hop_periods", hop_periods)?,
+        table_oversample: u32_arg("table_oversample", table_oversample)?,
+        stationary: u32_arg("stationary", stationary)?,
+        check_convergence,
+    };
+    let r = py
+        .detach(|| prepare(&c, &inputs)?.run())
+        .map_err(py_kw_err)?;
+    let d = to_py(py, &r.json)?.cast_into::<PyDict>()?;
+    let ramps = d
+        .get_item("ramps")?
+        .ok_or_else(|| PyRuntimeError::new_err("runup: the summary has no `ramps`"))?;
+    for (k, (_, run)) in r.runs.iter().enumerate() {
+        let ws = &run.windows;
+        let col = |f: &dyn Fn(&gearwear::response::runup::RampWindow) -> f64| {
+            arr1(py, ws.iter().map(f).collect())
+        };
+        let w = PyDict::new(py);
+        w.set_item("time_s", col(&|x| r.scale.s_of_tau(x.tau)))?;
+        w.set_item("omega", col(&|x| x.omega))?;
+        w.set_item("driven_speed_rpm", col(&|x| r.scale.rpm_of_omega(x.omega)))?;
+        w.set_item("x_min", col(&|x| x.x_min))?;
+        w.set_item("x_max", col(&|x| x.x_max))?;
+        w.set_item("peak_to_peak", col(&|x| x.peak_to_peak()))?;
+        w.set_item("mean", col(&|x| x.mean))?;
+        w.set_item("rms", col(&|x| x.rms))?;
+        w.set_item("dynamic_factor", col(&|x| x.dynamic_factor))?;
+        w.set_item("contact_loss_fraction", col(&|x| x.contact_loss_fraction))?;
+        w.set_item("back_contact_fraction", col(&|x| x.back_contact_fraction))?;
+        ramps.get_item(k)?.set_item("per_window", w)?;
+    }
+    Ok(d.into_any())
+}
+
 /// Rows as a 2-D float64 numpy array `rows x (longest row)`, shorter rows padded with 0 (the
 /// load and share of a pair slot not in contact), moved into numpy without a copy.
 fn arr2_padded<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, PyAny>> {
@@ -1113,6 +1332,8 @@ fn _gearwear(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(geometry, m)?)?;
     m.add_function(wrap_pyfunction!(stiffness, m)?)?;
     m.add_function(wrap_pyfunction!(wear, m)?)?;
+    m.add_function(wrap_pyfunction!(wear_dynamic_duty, m)?)?;
+    m.add_function(wrap_pyfunction!(runup, m)?)?;
     m.add_function(wrap_pyfunction!(contact, m)?)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(ensemble, m)?)?;

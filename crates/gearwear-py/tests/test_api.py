@@ -77,6 +77,28 @@ def test_ensemble_columns_dtypes():
     assert e["summary"]["trajectories"] == 5
 
 
+# A two-bin duty cycle, for the refusals of ``wear_dynamic_duty``.
+DUTY_TOML = """
+[duty_cycle]
+[[duty_cycle.bin]]
+torque_nm = 50.0
+driven_speed_rpm = 600.0
+share = 0.7
+[[duty_cycle.bin]]
+torque_nm = 100.0
+driven_speed_rpm = 600.0
+share = 0.3
+"""
+
+
+def _ramp(**kw):
+    return gearwear.runup(from_rpm=480, to_rpm=612, over_periods=20, stationary=0, **kw)
+
+
+def _duty(**kw):
+    return gearwear.wear_dynamic_duty(gearwear.Config(DUTY_TOML), cycles=1e4, **kw)
+
+
 @pytest.mark.parametrize(
     "call, field",
     [
@@ -91,6 +113,17 @@ def test_ensemble_columns_dtypes():
         (lambda: gearwear.wear(steps=0), "`steps`"),
         (lambda: gearwear.wear(wear_tol=0.0), "`wear_tol`"),
         (lambda: gearwear.wear(steps=5, wear_tol=0.01), "`wear_tol`"),
+        (lambda: gearwear.wear_dynamic_duty(), "`config.duty_cycle`"),
+        (lambda: _duty(wear_tol=0.0), "`wear_tol`"),
+        (lambda: _duty(periods=10, transient=10), "`transient`"),
+        (lambda: _duty(series_periods=0), "`series_periods`"),
+        (lambda: _duty(steps_per_period=-1), "`steps_per_period`"),
+        (lambda: gearwear.runup(from_rpm=480, to_rpm=480, over=1.0), "`to_rpm`"),
+        (lambda: gearwear.runup(from_rpm=480, to_rpm=612), "`over`"),
+        (lambda: gearwear.runup(direction="sideways"), "`direction`"),
+        (lambda: gearwear.runup(hop_periods=-1), "`hop_periods`"),
+        (lambda: _ramp(table_oversample=0), "`table_oversample`"),
+        (lambda: _ramp(window_periods=0), "`window_periods`"),
         (lambda: gearwear.ensemble(sweep=["omega=1:2"]), "`sweep`"),
         (lambda: gearwear.ensemble(sweep=["omega=1:2:3"], omega=1.0), "`omega`"),
         (lambda: gearwear.ensemble(backend="cuda"), "`backend`"),

@@ -92,6 +92,59 @@ def test_duty_cycle_wear_equals_cli(cli, tmp_path):
         gearwear.wear(gearwear.Config(DUTY), cycles=1e6, steps=5)
 
 
+DUTY_DYNAMIC = """
+[stiffness]
+samples_per_period = 64
+[duty_cycle]
+mode = "mixed"
+[[duty_cycle.bin]]
+torque_nm = 50.0
+driven_speed_rpm = 600.0
+share = 0.7
+[[duty_cycle.bin]]
+torque_nm = 100.0
+driven_speed_rpm = 600.0
+share = 0.3
+"""
+
+
+def test_duty_cycle_dynamic_wear_equals_cli(cli, tmp_path):
+    # The 70 / 30 spectrum of issue 22 at a coarse tolerance over 2e4 cycles: the same run
+    # from Python as from `gearwear --config FILE wear --dynamic`.
+    f = tmp_path / "duty.toml"
+    f.write_text(DUTY_DYNAMIC)
+    flags = ["--steps-per-period", "64", "--periods", "120", "--transient", "80"]
+    flags += ["--series-periods", "20", "--wear-tol", "0.05", "--regime-resolution", "0.2"]
+    want = cli("--config", str(f), "wear", "--dynamic", "--cycles", "2e4", *flags, "--json")
+    got = gearwear.wear_dynamic_duty(
+        gearwear.Config(DUTY_DYNAMIC),
+        cycles=2e4,
+        steps_per_period=64,
+        periods=120,
+        transient=80,
+        series_periods=20,
+        wear_tol=0.05,
+        regime_resolution=0.2,
+    )
+    assert got == want
+    assert [b["share"] for b in got["bins"]] == [0.7, 0.3]
+
+
+def test_runup_equals_cli(cli):
+    # A short ramp both ways with its step check, no stationary sweep.
+    flags = ["--from-rpm", "480", "--to-rpm", "612", "--over-periods", "100"]
+    want = cli("runup", *flags, "--stationary", "0", "--check-convergence", "--json")
+    got = gearwear.runup(
+        from_rpm=480, to_rpm=612, over_periods=100, stationary=0, check_convergence=True
+    )
+    for ramp in got["ramps"]:
+        w = ramp.pop("per_window")
+        assert w["omega"].dtype == np.float64 and len(w["omega"]) == ramp["windows"]
+        np.testing.assert_array_equal(w["peak_to_peak"], w["x_max"] - w["x_min"])
+        assert "convergence" in ramp
+    assert got == want
+
+
 def test_simulate_equals_cli(cli):
     args = dict(load=0.08, wear_cycles=1e7, periods=600, transient=300)
     want = cli(

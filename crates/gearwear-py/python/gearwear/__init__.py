@@ -21,10 +21,12 @@ from ._gearwear import (
     contact,
     ensemble,
     geometry,
+    runup,
     simulate,
     stiffness,
     version_info,
     wear,
+    wear_dynamic_duty,
 )
 
 __all__ = [
@@ -35,8 +37,10 @@ __all__ = [
     "contact",
     "ensemble",
     "geometry",
+    "runup",
     "simulate",
     "stiffness",
     "version_info",
     "wear",
+    "wear_dynamic_duty",
 ]

@@ -149,6 +149,49 @@ def wear(
     """Archard wear of both profiles over load cycles and the stiffness reduction: adaptive
     steps (``wear_tol``, default 0.01, as ``gearwear wear``) or ``steps`` uniform updates."""
 
+def wear_dynamic_duty(
+    config: Optional[Config] = None,
+    *,
+    cycles: Optional[float] = None,
+    load: Optional[float] = None,
+    steps_per_period: Optional[int] = None,
+    periods: Optional[int] = None,
+    transient: Optional[int] = None,
+    series_periods: int = 240,
+    wear_tol: Optional[float] = None,
+    regime_resolution: Optional[float] = None,
+    check_convergence: bool = False,
+    equivalent_torque: bool = False,
+    exact_every: int = 10,
+) -> dict[str, Any]:
+    """The wear-dynamics loop over the config's ``[duty_cycle]`` (``gearwear wear --dynamic``
+    with a duty cycle): every bin's dynamics at every adaptive wear step; the dict of the CLI's
+    ``--json`` (``bins`` with ``steps``, ``transitions``, ``final_class``; ``profiles``,
+    ``adaptive``, ``parameters``). ``ValueError`` without a ``[duty_cycle]``."""
+
+def runup(
+    config: Optional[Config] = None,
+    *,
+    from_rpm: Optional[float] = None,
+    to_rpm: Optional[float] = None,
+    over: Optional[float] = None,
+    over_periods: Optional[float] = None,
+    profile: Optional[PathLike] = None,
+    direction: str = "both",
+    model: Optional[str] = None,
+    load: Optional[float] = None,
+    wear_cycles: float = 0.0,
+    settle_periods: int = 200,
+    window_periods: int = 10,
+    hop_periods: int = 2,
+    table_oversample: int = 8,
+    stationary: int = 41,
+    check_convergence: bool = False,
+) -> dict[str, Any]:
+    """Run-up and coast-down through the resonances (``gearwear runup``): the dict of the
+    CLI's ``--json``, each ramp with ``per_window`` added (float64 arrays per window, the columns
+    of ``runup.csv``); ``check_convergence`` adds each ramp's step check at 2S."""
+
 def contact(
     config: Optional[Config] = None,
     *,
