@@ -246,6 +246,21 @@ fn ramps(args: &RunupInputs, scale: &SpeedScale) -> Result<Ramps> {
     };
     let (forward, inputs) = match &args.profile {
         Some(path) => {
+            // The command line's parser refuses these together; the library's other callers
+            // (Python) get the same refusal here.
+            let linear = [
+                ("--from-rpm", args.from_rpm),
+                ("--to-rpm", args.to_rpm),
+                ("--over", args.over_s),
+                ("--over-periods", args.over_periods),
+            ];
+            if let Some((flag, Some(v))) = linear.iter().find(|(_, v)| v.is_some()) {
+                return Err(Error::invalid(
+                    *flag,
+                    crate::error::fmt_num(*v),
+                    format!("not together with --profile {}", path.display()),
+                ));
+            }
             let points = prof::read_profile_csv(path)?;
             let p = scale.profile(&points)?;
             let inputs = json!({
@@ -317,7 +332,14 @@ fn linear(args: &RunupInputs, scale: &SpeedScale) -> Result<(SpeedProfile, serde
             let tau = 2.0 * n * std::f64::consts::TAU / (w0 + w1);
             (tau, scale.s_of_tau(tau))
         }
-        _ => {
+        (Some(_), Some(n)) => {
+            return Err(Error::invalid(
+                "--over-periods",
+                crate::error::fmt_num(n),
+                "not together with --over (one duration: seconds or mesh periods)",
+            ))
+        }
+        (None, None) => {
             return Err(Error::invalid(
                 "--over",
                 "absent",

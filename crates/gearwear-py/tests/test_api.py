@@ -121,6 +121,8 @@ def _duty(**kw):
         (lambda: gearwear.runup(from_rpm=480, to_rpm=480, over=1.0), "`to_rpm`"),
         (lambda: gearwear.runup(from_rpm=480, to_rpm=612), "`over`"),
         (lambda: gearwear.runup(direction="sideways"), "`direction`"),
+        (lambda: _ramp(over=1.0), "`over_periods`"),
+        (lambda: gearwear.runup(profile="speed.csv", from_rpm=480), "`from_rpm`"),
         (lambda: gearwear.runup(hop_periods=-1), "`hop_periods`"),
         (lambda: _ramp(table_oversample=0), "`table_oversample`"),
         (lambda: _ramp(window_periods=0), "`window_periods`"),
