@@ -69,7 +69,18 @@ fn print_text(r: &DutyDynamicResult) {
             b.final_contact_loss_fraction,
             b.transitions
                 .iter()
-                .map(|t| format!("{} -> {} [{:.4e}, {:.4e}]", t.from, t.to, t.cycles_low, t.cycles_high))
+                .map(|t| format!(
+                    "{} -> {} [{:.4e}, {:.4e}]{}",
+                    t.from,
+                    t.to,
+                    t.cycles_low,
+                    t.cycles_high,
+                    if t.multistable {
+                        format!(" (multistable band, {} switches)", t.switches)
+                    } else {
+                        String::new()
+                    }
+                ))
                 .collect::<Vec<_>>()
                 .join("; ")
         );
