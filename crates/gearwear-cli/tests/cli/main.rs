@@ -25,6 +25,7 @@ mod rerun_own_output;
 mod response;
 mod resume_kill;
 mod runup;
+mod runup_check;
 mod shard_examples;
 mod shard_merge;
 mod simulate_cli;
