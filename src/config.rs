@@ -863,9 +863,13 @@ impl Config {
              harmonics = {}\n\
              # Dynamic model: \"study\" (one mesh stiffness, the study's model), \"pairwise\"\n\
              # (each tooth pair with its own stiffness and profile deviation: wear and relief),\n\
+             # \"friction\" (the pair-wise model with each pair's sliding friction),\n\
              # \"mdof\" (the pair-wise mesh between bodies on bearings and shafts: [mdof]) or\n\
              # \"linear\" (the study's oscillator without backlash: the linear reference).\n\
-             model = \"{}\"\n",
+             model = \"{}\"\n\
+             # Friction coefficient mu of every tooth pair's sliding friction, in [0, 1]\n\
+             # (the friction model; 0.05 is a typical mixed-EHL value).\n\
+             friction_coefficient = {}\n",
             num(d.load),
             num(d.damping),
             num(d.fh),
@@ -879,7 +883,8 @@ impl Config {
             d.transient,
             stiffness_repr,
             d.harmonics,
-            d.model
+            d.model,
+            num(d.friction_coefficient)
         ));
         s.push_str(&mdof_block(&self.mdof));
         s.push_str(&crate::lubrication::commented_toml(self));
@@ -1187,6 +1192,7 @@ impl Section for DynamicsConfig {
             (Param::Backlash, d.backlash),
             (Param::X0, d.x0),
             (Param::V0, d.v0),
+            (Param::FrictionCoefficient, d.friction_coefficient),
         ] {
             p.check(&format!("{at}.{}", p.name()), v)?;
         }

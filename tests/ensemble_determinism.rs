@@ -41,7 +41,7 @@ fn spec(precision: Precision, seed: u64) -> EnsembleSpec {
     EnsembleSpec {
         load_per_torque_nm: 0.0,
         fixed: [
-            p.load, 0.0, 0.0, p.omega, p.damping, p.backlash, p.fh, p.x0, p.v0, 0.0, 0.0,
+            p.load, 0.0, 0.0, p.omega, p.damping, p.backlash, p.fh, p.x0, p.v0, 0.0, 0.0, 0.0,
         ],
         psi_rad: 0.0,
         sweeps: vec![

@@ -23,7 +23,7 @@ fn sweep_states_match_the_full_wear_computation() {
     let kw = config.wear.wear_coefficient_m2_per_n;
     // Indexed by Param::index: load, wear_cycles, wear_coefficient, omega, damping, backlash,
     // fh, x0, v0.
-    let fixed = [0.04, 0.0, kw, 1.0, 0.05, 0.5, 0.1, 0.0, 0.0, 0.0, 0.0];
+    let fixed = [0.04, 0.0, kw, 1.0, 0.05, 0.5, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0];
     assert_eq!(fixed[Param::WearCoefficient.index()], kw);
     let spec = EnsembleSpec {
         load_per_torque_nm: 0.0,

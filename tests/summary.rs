@@ -6,7 +6,8 @@
 //! * Against the host: the same statistics computed here from the returned series (two-pass
 //!   mean and RMS, the model's `contact_forces` at each sample's node) agree to 1e-12 relative
 //!   (mean, RMS) and exactly (extremes, largest force, counts) in f64, for every registered
-//!   model (`ModelKind::ALL`: the study, pair-wise with relief, multi-DOF and linear models).
+//!   model (`ModelKind::ALL`: the study, pair-wise with relief, friction, multi-DOF and linear
+//!   models).
 //! * Compact runs (`keep_series = false`) return no series and the same statistics, bit for bit.
 //! * CPU and GPU: f32 bit for bit on lavapipe; f64 within 1e-9 relative on the mean and RMS of
 //!   the periodic trajectories (lavapipe's f64 `fma` is unfused, so chaotic ones part ways).
@@ -36,7 +37,10 @@ fn long_problem(model: ModelKind, precision: Precision, n: usize, periods: u32) 
     let mut p = if model.per_pair() {
         EnsembleProblem {
             model,
-            tables: vec![pair_table(128, 0.0, true), pair_table(128, 0.2, true)],
+            tables: vec![
+                pair_table_for(model, 128, 0.0, true),
+                pair_table_for(model, 128, 0.2, true),
+            ],
             ..load_sweep(n, s, vec![stiffness(128, 0.0), stiffness(128, 0.0)])
         }
     } else {

@@ -14,5 +14,5 @@ pub mod solve;
 pub mod summary;
 
 pub use ltca::{harmonics, ContactAnalysis, MeshContact, PressurePoint, HARMONICS};
-pub use phase::{PairPhase, UnitTipRelief};
+pub use phase::{PairPhase, UnitTipRelief, FRICTION_SIGN_BAND};
 pub use solve::{solve, Solution};

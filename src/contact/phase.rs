@@ -34,6 +34,24 @@ pub struct PairPhase {
     back_kbar: Vec<f64>,
     reference_length_m: f64,
     reference_mean_n_per_m: f64,
+    /// The path's geometry for the friction arms: the driving gear's roll length at the start
+    /// of contact, `T1T2`, the base radii, the base pitch (m).
+    arms: FrictionGeometry,
+}
+
+/// The regularisation band `eps` of the friction force's sign, `sg = tanh(zeta / eps)` with
+/// `zeta = u_s / (Omega_1 r_b1)` the nominal sliding velocity over the base-circle speed: the
+/// sign is smooth through the pitch point over slide speeds of about 1 % of the base-circle
+/// speed (docs/models.md, "The pair-wise model with sliding friction").
+pub const FRICTION_SIGN_BAND: f64 = 0.01;
+
+/// What [`PairPhase::friction_arms`] needs of the gear pair.
+#[derive(Debug, Clone, Copy)]
+struct FrictionGeometry {
+    start_roll_m: f64,
+    line_of_action_m: f64,
+    base_radius_m: [f64; 2],
+    base_pitch_m: f64,
 }
 
 impl PairPhase {
@@ -132,6 +150,12 @@ impl PairPhase {
             back_kbar: back,
             reference_length_m: l,
             reference_mean_n_per_m: km,
+            arms: FrictionGeometry {
+                start_roll_m: pair.driving.active_start_roll_m,
+                line_of_action_m: pair.line_of_action_m,
+                base_radius_m: [pair.driving.base_radius_m, pair.driven.base_radius_m],
+                base_pitch_m: pair.base_pitch_m,
+            },
         })
     }
 
@@ -206,6 +230,38 @@ impl PairPhase {
     /// The reference length l used, m.
     pub fn reference_length_m(&self) -> f64 {
         self.reference_length_m
+    }
+
+    /// Slot `j`'s friction arms at mesh phase `y`, signed with the sliding velocity: `(sg
+    /// X_1, sg X_2)`, `X_i = rho_i(s) / r_bi` the roll lengths (the moment arms of the friction
+    /// force about the gear centres, physics.md §9) over the base radii at `s = (y + j) p_b`,
+    /// `sg = tanh(zeta / eps)` the sign of the nominal sliding velocity `zeta = X_1 - X_2`
+    /// (`u_s = Omega_1 rho_1 - Omega_2 rho_2` over `Omega_1 r_b1`; negative before the pitch
+    /// point) regularised over [`FRICTION_SIGN_BAND`]. `(0, 0)` when the slot is out of contact
+    /// (as [`PairPhase::eval`]).
+    pub fn friction_arms(&self, slot: usize, y: f64) -> (f64, f64) {
+        if self.locate(slot, y).is_none() {
+            return (0.0, 0.0);
+        }
+        let g = &self.arms;
+        let s = (y - y.floor() + slot as f64) * g.base_pitch_m;
+        let rho1 = g.start_roll_m + s;
+        let (x1, x2) = (
+            rho1 / g.base_radius_m[0],
+            (g.line_of_action_m - rho1) / g.base_radius_m[1],
+        );
+        let sg = ((x1 - x2) / FRICTION_SIGN_BAND).tanh();
+        (sg * x1, sg * x2)
+    }
+
+    /// The mesh phase `y` in `[0, 1)` at which slot `slot` is at the pitch point, if it
+    /// reaches it there (`s = (y + slot) p_b` the pitch point's position).
+    pub fn pitch_phase(&self, slot: usize) -> Option<f64> {
+        let g = &self.arms;
+        let rho1p =
+            g.line_of_action_m * g.base_radius_m[0] / (g.base_radius_m[0] + g.base_radius_m[1]);
+        let y = (rho1p - g.start_roll_m) / g.base_pitch_m - slot as f64;
+        (0.0..1.0).contains(&y).then_some(y)
     }
 }
 

@@ -50,6 +50,16 @@ pub struct DynamicsConfig {
     /// model) or `pairwise` (each tooth pair with its own stiffness and profile deviation:
     /// wear and relief as geometry; see `docs/physics.md`).
     pub model: super::ModelKind,
+    /// The friction coefficient `mu` of the sliding friction of every tooth pair, for the
+    /// `friction` model (`[0, 1]`; default 0.05, a typical mixed-EHL value; the other models
+    /// ignore it). Written out only when not the default, so the configurations of the runs
+    /// before it read and hash as they did.
+    #[serde(skip_serializing_if = "is_default_friction")]
+    pub friction_coefficient: f64,
+}
+
+fn is_default_friction(mu: &f64) -> bool {
+    *mu == super::model::friction::DEFAULT_MU
 }
 
 impl Default for DynamicsConfig {
@@ -71,6 +81,7 @@ impl Default for DynamicsConfig {
             stiffness: StiffnessRepresentation::Fourier,
             harmonics: 10,
             model: super::ModelKind::Study,
+            friction_coefficient: super::model::friction::DEFAULT_MU,
         }
     }
 }

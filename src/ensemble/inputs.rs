@@ -133,6 +133,8 @@ pub struct PairwiseWear {
     /// tables then hold the profiles without the configured tip relief amounts, and the
     /// separation per um of relief (from the configured start diameters and shape).
     pub relief_per_trajectory: bool,
+    /// The per-pair model the tables are for (its channels of the per-pair curve).
+    pub model: crate::dynamics::ModelKind,
 }
 
 impl WearModel for PairwiseWear {
@@ -165,6 +167,7 @@ impl WearModel for PairwiseWear {
                 let phase =
                     crate::contact::PairPhase::build(&base, w.as_ref().map(|w| [&w[0], &w[1]]), m)?;
                 crate::report::trajectory::StiffnessCurve::pairwise("", phase, relief.clone())?
+                    .with_model(self.model)?
                     .table(steps)
             })
             .collect::<Result<Vec<_>>>()?;

@@ -117,13 +117,7 @@ impl EnsembleOptions {
         }
         Ok(match &self.stiffness {
             None if per_pair => (
-                if dyn_model.inputs().lumped {
-                    StiffnessSource::Mdof {
-                        model_params: dyn_model.setup(&r.config)?.model_params,
-                    }
-                } else {
-                    StiffnessSource::Pairwise
-                },
+                StiffnessSource::per_pair(dyn_model, dyn_model.setup(&r.config)?.model_params),
                 Box::new(PairwiseWear {
                     config: r.config.clone(),
                     relief_per_trajectory: self
@@ -131,6 +125,7 @@ impl EnsembleOptions {
                         .iter()
                         .chain(&self.sample)
                         .any(|s| s.trim_start().starts_with("tip_relief_um")),
+                    model: dyn_model,
                 }),
             ),
             Some(series) => (
@@ -194,6 +189,12 @@ impl EnsembleOptions {
         // [dynamics] load).
         fixed[Param::TipReliefUm.index()] = 0.0;
         fixed[Param::TorqueNm.index()] = r.config.operating.torque_nm;
+        // The friction coefficient of a model with friction is the configured one (its
+        // `model_params` entry too); 0 (and not written) for the others.
+        let mu = Param::FrictionCoefficient;
+        if self.model_kind(r).sweepable().contains(&mu.name()) {
+            fixed[mu.index()] = r.config.dynamics.friction_coefficient;
+        }
         let varied: Vec<Param> = sweeps
             .iter()
             .map(|s| s.param)

@@ -483,7 +483,11 @@ pub fn finalize(out: &Path, inp: &FinalInputs) -> Result<Summary> {
     }
     let mut fixed = BTreeMap::new();
     for p in Param::ALL {
-        if !varied.contains(&p) {
+        // The friction coefficient only for a model with friction (the summaries of the
+        // others are what they were before it).
+        let carried =
+            p != Param::FrictionCoefficient || spec.model().sweepable().contains(&p.name());
+        if !varied.contains(&p) && carried {
             fixed.insert(p.column().to_string(), spec.fixed[p.index()]);
         }
     }
@@ -935,7 +939,7 @@ mod tests {
 
     fn format_row_for_test(o: &Outcome) -> String {
         let s = EnsembleSpec {
-            fixed: [0.04, 0.0, 0.0, 1.0, 0.05, 0.5, 0.1, 0.0, 0.0, 0.0, 0.0],
+            fixed: [0.04, 0.0, 0.0, 1.0, 0.05, 0.5, 0.1, 0.0, 0.0, 0.0, 0.0, 0.0],
             load_per_torque_nm: 0.0,
             psi_rad: 0.0,
             sweeps: vec![Sweep::parse("load=0:0.5:3").unwrap()],
@@ -956,7 +960,7 @@ mod tests {
                 model: crate::dynamics::ModelKind::Study,
             },
         };
-        let mut v = [0.0; 11];
+        let mut v = [0.0; 12];
         v[Param::Load.index()] = 0.25;
         format_row(&s, 7, &v, o)
     }

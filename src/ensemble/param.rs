@@ -41,11 +41,16 @@ pub enum Param {
     ViscosityGrade,
     /// Speed of the driven gear, rpm (`[operating] driven_speed_rpm`). A scenario input only.
     DrivenSpeedRpm,
+    /// Friction coefficient `mu` of every tooth pair's sliding friction, carried by each
+    /// trajectory of the friction model (`[dynamics] friction_coefficient` otherwise). Last in
+    /// the enum (after the scenario inputs) so that every older parameter keeps its random
+    /// stream word ([`Param::stream_word`]).
+    FrictionCoefficient,
 }
 
 impl Param {
     /// Every parameter, in the fixed order used for random streams and value arrays.
-    pub const ALL: [Param; 11] = [
+    pub const ALL: [Param; 12] = [
         Param::Load,
         Param::WearCycles,
         Param::WearCoefficient,
@@ -57,7 +62,13 @@ impl Param {
         Param::V0,
         Param::TipReliefUm,
         Param::TorqueNm,
+        Param::FrictionCoefficient,
     ];
+
+    /// The parameters only some models carry per trajectory (a model lists those it carries in
+    /// its `Model::SWEEPABLE`, which names `TrajectoryParams::model_params[i]` by its `i`-th
+    /// entry).
+    pub const MODEL_CARRIED: [Param; 2] = [Param::TipReliefUm, Param::FrictionCoefficient];
 
     /// The scenario-only inputs of `wear --dynamic --scenarios` (the lubrication and the
     /// speed), after [`Param::ALL`] in index order. `gearwear ensemble` refuses them.
@@ -98,9 +109,20 @@ impl Param {
         self.in_ensemble()
     }
 
-    /// Position in [`Param::ALL`]; also the parameter word of its random stream.
+    /// Position in [`Param::ALL`] (the scenario inputs follow, in [`Param::SCENARIO_ONLY`]
+    /// order).
     pub fn index(self) -> usize {
-        self as usize
+        match self {
+            Param::FrictionCoefficient => 11,
+            p if (p as usize) < 11 => p as usize,
+            p => p as usize + 1,
+        }
+    }
+
+    /// The parameter word of its random stream: its place in the enum, so that a parameter
+    /// added later (at the end) leaves every other's draws as they were.
+    pub fn stream_word(self) -> u32 {
+        self as u32
     }
 
     /// The name used in `--sweep NAME=...` and `--sample NAME=...`.
@@ -121,6 +143,7 @@ impl Param {
             Param::RoughnessRaUm => "roughness_ra_um",
             Param::ViscosityGrade => "viscosity_grade",
             Param::DrivenSpeedRpm => "driven_speed_rpm",
+            Param::FrictionCoefficient => "friction_coefficient",
         }
     }
 
@@ -155,6 +178,7 @@ impl Param {
             Param::RoughnessRaUm => "flank roughness Ra, both gears (µm)",
             Param::ViscosityGrade => "ISO viscosity grade VG (mm^2/s at 40 degC)",
             Param::DrivenSpeedRpm => "driven gear speed (rpm)",
+            Param::FrictionCoefficient => "friction coefficient mu (-)",
         }
     }
 
@@ -194,6 +218,9 @@ impl Param {
             Param::WearCoefficient => (0.0, 1e-9),
             Param::TipReliefUm => (0.0, 1000.0),
             Param::TorqueNm => (0.0, 1e7),
+            // `dynamics::model::friction::MU_RANGE`, written out: this table is below the
+            // dynamics layer.
+            Param::FrictionCoefficient => (0.0, 1.0),
             // The widest ranges any configuration accepts (the lowest pour point allowed to
             // `lubrication::config::MAX_OIL_TEMPERATURE_C`, written out here: this table is
             // below the lubrication layer; `[gear.*] roughness_ra_um`; the ISO 3448 grades;
@@ -232,4 +259,4 @@ impl std::fmt::Display for Param {
 }
 
 /// One value per [`Param`], indexed by [`Param::index`].
-pub type ParamValues = [f64; 11];
+pub type ParamValues = [f64; 12];

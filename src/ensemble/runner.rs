@@ -149,10 +149,15 @@ fn batch_params(
                 } else {
                     g(Param::Load)
                 };
+                // A varied parameter the model carries sets its `model_params` entry: the
+                // `i`-th name of the model's `SWEEPABLE` is `model_params[i]`.
                 let mut model_params = spec.model_params();
-                if spec.varies(Param::TipReliefUm) {
-                    model_params[crate::dynamics::model::pairwise::TIP_RELIEF_UM] =
-                        g(Param::TipReliefUm);
+                for (i, name) in spec.model().sweepable().iter().enumerate() {
+                    if let Some(&p) = Param::MODEL_CARRIED.iter().find(|p| p.name() == *name) {
+                        if spec.varies(p) {
+                            model_params[i] = g(p);
+                        }
+                    }
                 }
                 Ok((
                     TrajectoryParams {

@@ -220,7 +220,7 @@ impl Sample {
 
     /// The value of trajectory `id` under `seed`: a function of `(seed, id, parameter)` only.
     pub fn draw(&self, seed: u64, id: u64) -> Result<f64> {
-        let stream = Stream::new(seed, id, self.param.index() as u32);
+        let stream = Stream::new(seed, id, self.param.stream_word());
         let (lo, hi) = self.param.domain();
         if !self.param.redraws() {
             // Kept as drawn: the scenario checks it against its configuration's range.

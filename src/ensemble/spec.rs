@@ -49,6 +49,17 @@ pub enum StiffnessSource {
         /// The nondimensional model parameters of every trajectory.
         model_params: [f64; 16],
     },
+    /// The configured gear pair with any other model of per-pair inputs (`--model friction`):
+    /// the per-pair tables as for [`StiffnessSource::Pairwise`] with the model's channels, and
+    /// the model's parameters every trajectory shares ([`crate::dynamics::model::Model::setup`];
+    /// part of the run's identity). The pair-wise and multi-DOF models keep their own variants
+    /// (their run ids predate this one).
+    PerPair {
+        /// The model.
+        model: ModelKind,
+        /// The model parameters of every trajectory (before any varied one).
+        model_params: [f64; 16],
+    },
     /// A user-supplied Fourier file (`--stiffness FILE`): one stiffness for every trajectory.
     File {
         /// The series read from the file (its content, not its path, identifies the run).
@@ -59,10 +70,30 @@ pub enum StiffnessSource {
     },
 }
 
+impl StiffnessSource {
+    /// The source of a model with per-pair inputs and configured parameters `model_params`:
+    /// [`StiffnessSource::Mdof`] for the lumped model, [`StiffnessSource::Pairwise`] for a
+    /// model without parameters whose tables are the pair-wise model's (the pair-wise model:
+    /// the run ids of both predate the generic variant), else [`StiffnessSource::PerPair`].
+    pub fn per_pair(model: ModelKind, model_params: [f64; 16]) -> Self {
+        if model.inputs().lumped {
+            StiffnessSource::Mdof { model_params }
+        } else if model == ModelKind::Pairwise {
+            StiffnessSource::Pairwise
+        } else {
+            StiffnessSource::PerPair {
+                model,
+                model_params,
+            }
+        }
+    }
+}
+
 /// A complete ensemble description.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct EnsembleSpec {
     /// Value of every parameter not varied (indexed by [`Param::index`]).
+    #[serde(with = "fixed_values")]
     pub fixed: ParamValues,
     /// Excitation phase `psi`, rad (shared).
     pub psi_rad: f64,
@@ -90,14 +121,18 @@ impl EnsembleSpec {
         match self.stiffness {
             StiffnessSource::Pairwise => ModelKind::Pairwise,
             StiffnessSource::Mdof { .. } => ModelKind::Mdof,
-            StiffnessSource::Gear { model, .. } | StiffnessSource::File { model, .. } => model,
+            StiffnessSource::Gear { model, .. }
+            | StiffnessSource::File { model, .. }
+            | StiffnessSource::PerPair { model, .. } => model,
         }
     }
 
-    /// The model-specific parameters every trajectory carries (0 but for the multi-DOF model).
+    /// The model-specific parameters every trajectory carries (0 but for the multi-DOF model
+    /// and the models of [`StiffnessSource::PerPair`]).
     pub fn model_params(&self) -> [f64; crate::dynamics::params::MODEL_PARAMS] {
         match self.stiffness {
-            StiffnessSource::Mdof { model_params } => model_params,
+            StiffnessSource::Mdof { model_params }
+            | StiffnessSource::PerPair { model_params, .. } => model_params,
             _ => [0.0; crate::dynamics::params::MODEL_PARAMS],
         }
     }
@@ -211,7 +246,7 @@ impl EnsembleSpec {
         for p in self
             .varied()
             .into_iter()
-            .filter(|p| *p == Param::TipReliefUm)
+            .filter(|p| Param::MODEL_CARRIED.contains(p))
         {
             let model = self.model();
             if !model.sweepable().contains(&p.name()) {
@@ -224,11 +259,15 @@ impl EnsembleSpec {
                     format!("--sweep/--sample {}", p.name()),
                     format!("with --model {model}"),
                     format!(
-                        "--model {} (the {model} model has no per-trajectory {}: one mesh \
-                         stiffness and no profile deviations; relief acts through each pair's \
-                         separation)",
+                        "--model {} (the {model} model has no per-trajectory {}: {})",
                         takers.join(" or "),
-                        p.name()
+                        p.name(),
+                        if p == Param::TipReliefUm {
+                            "one mesh stiffness and no profile deviations; relief acts through \
+                             each pair's separation"
+                        } else {
+                            "it has no sliding friction"
+                        }
                     ),
                 ));
             }
@@ -275,7 +314,7 @@ mod tests {
         EnsembleSpec {
             load_per_torque_nm: 0.0,
             fixed: [
-                p.load, 0.0, 1e-16, p.omega, p.damping, p.backlash, p.fh, 0.0, 0.0, 0.0, 0.0,
+                p.load, 0.0, 1e-16, p.omega, p.damping, p.backlash, p.fh, 0.0, 0.0, 0.0, 0.0, 0.0,
             ],
             psi_rad: 0.0,
             sweeps: vec![
@@ -354,5 +393,38 @@ mod tests {
                 assert!(e.contains(name) && e.contains("--scenarios"), "{e}");
             }
         }
+    }
+}
+
+/// Serde for [`EnsembleSpec::fixed`]: the parameters added after the run ids were first
+/// computed ([`Param::FrictionCoefficient`]) are written only when not 0, so the spec of every
+/// run without them (and its run id, a hash of it) is what it was; a shorter array reads with
+/// zeros after it.
+mod fixed_values {
+    use super::ParamValues;
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// The parameters every spec writes (those before [`super::Param::FrictionCoefficient`]).
+    const ALWAYS: usize = 11;
+
+    pub fn serialize<S: Serializer>(v: &ParamValues, s: S) -> Result<S::Ok, S::Error> {
+        let n = (ALWAYS..v.len())
+            .rev()
+            .find(|&i| v[i] != 0.0)
+            .map_or(ALWAYS, |i| i + 1);
+        v[..n].serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<ParamValues, D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        let mut out: ParamValues = [0.0; std::mem::size_of::<ParamValues>() / 8];
+        if v.len() < ALWAYS || v.len() > out.len() {
+            return Err(serde::de::Error::invalid_length(
+                v.len(),
+                &"the fixed parameter values",
+            ));
+        }
+        out[..v.len()].copy_from_slice(&v);
+        Ok(out)
     }
 }

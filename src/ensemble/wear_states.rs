@@ -274,7 +274,7 @@ mod tests {
         EnsembleSpec {
             load_per_torque_nm: 0.0,
             fixed: [
-                p.load, 0.0, 1e-9, p.omega, p.damping, p.backlash, p.fh, 0.0, 0.0, 0.0, 0.0,
+                p.load, 0.0, 1e-9, p.omega, p.damping, p.backlash, p.fh, 0.0, 0.0, 0.0, 0.0, 0.0,
             ],
             psi_rad: 0.0,
             sweeps: vec![Sweep::parse("wear_cycles=0:1e7:11").unwrap()],

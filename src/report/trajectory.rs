@@ -35,6 +35,9 @@ pub struct StiffnessCurve {
     pub label: String,
     /// The model whose channels this curve gives.
     pub model: ModelKind,
+    /// The channels `channels` computes, in order: a superset of the model's
+    /// (`ModelKind::table_channels`); [`StiffnessCurve::table`] picks the model's by name.
+    provides: &'static [&'static str],
     channels: Arc<dyn Fn(f64) -> Vec<f64> + Send + Sync>,
     kbar: Arc<dyn Fn(f64) -> f64 + Send + Sync>,
 }
@@ -58,14 +61,18 @@ impl StiffnessCurve {
         StiffnessCurve {
             label: label.into(),
             model: ModelKind::Study,
+            provides: &["kbar"],
             channels: Arc::new(move |y| vec![k2(y)]),
             kbar,
         }
     }
 
-    /// The pair-wise model's curve from the per-pair contact data: back-side stiffness, then
-    /// `(kbar_j, ebar_j)` for the model's three slots (slots the pair does not use are 0), then
-    /// the separation per um of tip relief `rbar_j` of each slot (0 without `relief`).
+    /// The per-pair curve from the per-pair contact data (the pair-wise model's, fed to any
+    /// model with per-pair inputs by [`StiffnessCurve::with_model`]): back-side stiffness, then
+    /// `(kbar_j, ebar_j)` for the three slots (slots the pair does not use are 0), then the
+    /// separation per um of tip relief `rbar_j` of each slot (0 without `relief`), then the
+    /// signed friction arms `farm1_j`, `farm2_j` ([`PairPhase::friction_arms`]): the channels
+    /// of [`PER_PAIR_CHANNELS`].
     pub fn pairwise(
         label: impl Into<String>,
         phase: PairPhase,
@@ -84,6 +91,7 @@ impl StiffnessCurve {
         Ok(StiffnessCurve {
             label: label.into(),
             model: ModelKind::Pairwise,
+            provides: PER_PAIR_CHANNELS,
             channels: Arc::new(move |y| {
                 let mut v = vec![phase.back_kbar(y)];
                 for j in 0..SLOTS {
@@ -101,33 +109,58 @@ impl StiffnessCurve {
                         _ => 0.0,
                     });
                 }
+                let arms: Vec<(f64, f64)> = (0..SLOTS).map(|j| phase.friction_arms(j, y)).collect();
+                v.extend(arms.iter().map(|a| a.0));
+                v.extend(arms.iter().map(|a| a.1));
                 v
             }),
             kbar: Arc::new(move |y| (0..p2.slots()).map(|j| p2.eval(j, y).0).sum()),
         })
     }
 
-    /// The same channels fed to another model with the same table channels (the pair-wise
-    /// curve for the multi-DOF model).
+    /// The same curve fed to another model whose table channels it provides (the per-pair
+    /// curve for the friction and multi-DOF models, a mesh curve for the linear one).
     pub fn with_model(mut self, model: ModelKind) -> Result<Self> {
-        if model.table_channels() != self.model.table_channels() {
+        if let Some(missing) = model
+            .table_channels()
+            .iter()
+            .find(|c| !self.provides.contains(c))
+        {
             return Err(Error::invalid(
                 "model",
                 model,
-                format!("a model with the channels of {}", self.model),
+                format!(
+                    "a model with the channels of {} (the {model} model reads {missing})",
+                    self.model
+                ),
             ));
         }
         self.model = model;
         Ok(self)
     }
 
-    /// The model's phase table at `S` steps per period.
+    /// The model's phase table at `S` steps per period: the model's channels, by name, of
+    /// those the curve provides.
     pub fn table(&self, steps_per_period: u32) -> Result<PhaseTable> {
-        PhaseTable::from_fn(
-            steps_per_period,
-            self.model.table_channels(),
-            &*self.channels,
-        )
+        let want = self.model.table_channels();
+        let pick: Vec<usize> = want
+            .iter()
+            .map(|c| self.provides.iter().position(|p| p == c))
+            .collect::<Option<_>>()
+            .ok_or_else(|| {
+                Error::Inconsistent(format!(
+                    "stiffness curve: the {} model's channels {want:?} are not all in {:?}",
+                    self.model, self.provides
+                ))
+            })?;
+        let all = &*self.channels;
+        if pick.iter().enumerate().all(|(i, &p)| i == p) && pick.len() == self.provides.len() {
+            return PhaseTable::from_fn(steps_per_period, want, all);
+        }
+        PhaseTable::from_fn(steps_per_period, want, |y| {
+            let v = all(y);
+            pick.iter().map(|&p| v[p]).collect()
+        })
     }
 
     /// A truncated Fourier series (the study's representation and the `--stiffness` file format).
@@ -146,6 +179,28 @@ impl StiffnessCurve {
         StiffnessNodes::from_fn(steps_per_period, |y| self.eval(y))
     }
 }
+
+/// The channels the per-pair curve ([`StiffnessCurve::pairwise`]) provides: every per-pair
+/// model's, by name (the pair-wise and multi-DOF models read the first ten, the friction
+/// model all).
+pub const PER_PAIR_CHANNELS: &[&str] = &[
+    "kbar_back",
+    "kbar_0",
+    "ebar_0",
+    "kbar_1",
+    "ebar_1",
+    "kbar_2",
+    "ebar_2",
+    "rbar_0",
+    "rbar_1",
+    "rbar_2",
+    "farm1_0",
+    "farm1_1",
+    "farm1_2",
+    "farm2_0",
+    "farm2_1",
+    "farm2_2",
+];
 
 /// The study pair's normalised stiffness after `cycles` wear cycles (0: unworn) from the gear
 /// physics ([`crate::stiffness::unworn`], [`crate::wear::worn`]; worn curves are normalised

@@ -529,6 +529,14 @@ impl ScenarioSpec {
                         "not a scenario input (the run's cycles are --cycles)",
                     ))
                 }
+                Param::FrictionCoefficient => {
+                    return Err(Error::invalid(
+                        "--sample",
+                        "friction_coefficient",
+                        "not a scenario input (the dynamic wear loop runs the pair-wise model, \
+                         without friction)",
+                    ))
+                }
             }
         }
         let out_of_range = |name: &str, v: f64, range: String| {

@@ -292,6 +292,54 @@ pub fn pair_e(s: f64, a: f64) -> f64 {
     a * (edge * edge)
 }
 
+/// Signed friction arms of the synthetic pair at roll position `s` (the `farm1_j`, `farm2_j`
+/// channels): arms `X_1 = 0.2 + 0.5 u`, `X_2 = 0.7 - 0.5 u` over the path `u = s / EPS`, the
+/// pitch point at `u = 1/2`, signed by `tanh((X_1 - X_2) / 0.01)` as the gear geometry's.
+pub fn pair_arms(s: f64) -> (f64, f64) {
+    if pair_k(s) == 0.0 {
+        return (0.0, 0.0);
+    }
+    let u = s / EPS;
+    let (x1, x2) = (0.2 + 0.5 * u, 0.7 - 0.5 * u);
+    let sg = ((x1 - x2) / 0.01).tanh();
+    (sg * x1, sg * x2)
+}
+
+/// The synthetic pair's table with the channels of `model` (a per-pair model), picked by name
+/// from the pair-wise channels of [`pair_table`] and the friction arms of [`pair_arms`].
+pub fn pair_table_for(
+    model: gearwear::dynamics::ModelKind,
+    steps: u32,
+    a: f64,
+    per_um: bool,
+) -> gearwear::dynamics::PhaseTable {
+    let pw = pair_table(steps, a, per_um);
+    let slots = gearwear::dynamics::model::pairwise::SLOTS;
+    let n = pw.values.len() / pw.channels.len();
+    let want = model.table_channels();
+    gearwear::dynamics::PhaseTable::from_fn(steps, want, |y| {
+        let node = ((y * (n as f64)).round() as usize).min(n - 1);
+        want.iter()
+            .map(|c| {
+                if let Some(k) = pw.channels.iter().position(|p| p == c) {
+                    pw.values[node * pw.channels.len() + k]
+                } else {
+                    let j: usize = c[c.len() - 1..].parse().unwrap();
+                    assert!(j < slots, "{c}");
+                    let arms = pair_arms(y + j as f64);
+                    if c.starts_with("farm1_") {
+                        arms.0
+                    } else {
+                        assert!(c.starts_with("farm2_"), "unknown channel {c}");
+                        arms.1
+                    }
+                }
+            })
+            .collect()
+    })
+    .unwrap()
+}
+
 /// The pair-wise table of the synthetic pair with relief amount `a` (nondimensional); with
 /// `per_um`, the separation per unit of relief in the `rbar_j` channels, else zeros there.
 pub fn pair_table(steps: u32, a: f64, per_um: bool) -> gearwear::dynamics::PhaseTable {

@@ -614,7 +614,7 @@ fn parse_model(model: Option<&str>) -> PyResult<Option<ModelKind>> {
 /// periods integrated (transient included); ``transient``: periods discarded;
 /// ``steps_per_period``: RK4 steps per mesh period S; ``harmonics``: Fourier harmonics of the
 /// gear stiffness; ``stiffness``: a Fourier JSON file or dict instead of the gear physics;
-/// ``model``: ``"study"``, ``"pairwise"``, ``"mdof"`` or ``"linear"``; ``check_convergence``: rerun at 2S and
+/// ``model``: ``"study"``, ``"pairwise"``, ``"friction"``, ``"mdof"`` or ``"linear"``; ``check_convergence``: rerun at 2S and
 /// compare. All quantities are the model's nondimensional ones unless the name says a unit.
 ///
 /// Returns the dict of ``gearwear simulate --json`` (``class``, ``period``,
@@ -778,7 +778,7 @@ fn read_columns(path: &std::path::Path) -> Result<Vec<(String, Column)>, Error> 
 /// (``load``, ``damping``, ``fh``, ``omega``, ``backlash``, ``x0``, ``v0``, ``psi`` in rad,
 /// ``wear_cycles``, ``wear_coefficient`` in m^2/N) and the counts (``periods``,
 /// ``transient``, ``steps_per_period``) default to the config's. ``stiffness``: one Fourier
-/// series for every trajectory; ``model``: ``"study"``, ``"pairwise"``, ``"mdof"`` or ``"linear"``.
+/// series for every trajectory; ``model``: ``"study"``, ``"pairwise"``, ``"friction"``, ``"mdof"`` or ``"linear"``.
 /// ``backend``: ``"cpu"``, ``"gpu"`` (an error when no adapter works) or ``"auto"`` (a
 /// hardware GPU, else the CPU); ``adapter``: GPU adapter name (substring); ``precision``:
 /// ``"f32"`` or ``"f64"`` (default f32 on a GPU, f64 on the CPU). ``out``: the output and

@@ -34,6 +34,7 @@ macro_rules! models {
         $($cb)::+ ! { $args
             Study: study::StudyModel,
             Pairwise: pairwise::PairwiseModel,
+            Friction: friction::FrictionModel,
             Mdof: mdof::MdofModel,
             Linear: linear::LinearModel,
         }
@@ -330,7 +331,9 @@ pub trait Model: Copy + Send + Sync + 'static {
     /// fast for the step (e.g. which configured stiffness to soften); empty by default.
     const STIFF_MODE_HINT: &'static str = "";
     /// The model parameters a trajectory may carry its own value of (`--sweep`/`--sample`
-    /// names, e.g. the pair-wise model's `tip_relief_um`); none by default.
+    /// names, e.g. the pair-wise model's `tip_relief_um`); the `i`-th name is
+    /// `TrajectoryParams::model_params[i]` (where an ensemble puts a varied value); none by
+    /// default.
     const SWEEPABLE: &'static [&'static str] = &[];
 
     /// A cheaper compilation of the same model for problems where [`Model::lean_applies`]
