@@ -10,7 +10,9 @@
 //!
 //! The pair-wise contact model runs the same workload on the best blocked path
 //! (`pairwise-blocked-*`, issue 8: at least half the study kernel's rate), and so does the
-//! multi-degree-of-freedom model in its 6-DOF configuration (`mdof-blocked-*`, issue 11).
+//! multi-degree-of-freedom model in its 6-DOF configuration (`mdof-blocked-*`, issue 11) and
+//! the pair-wise model with sliding friction (`friction-blocked-*`, issue 23: at least half the
+//! pair-wise model's rate).
 //!
 //! `cargo bench --bench cpu_ensemble -- --measurement-time 5` (filter with a name substring).
 
@@ -75,6 +77,10 @@ fn bench(c: &mut Criterion) {
             (
                 "pairwise",
                 common::pairwise_workload(TRAJECTORIES, precision, lyapunov),
+            ),
+            (
+                "friction",
+                common::friction_workload(TRAJECTORIES, precision, lyapunov),
             ),
             (
                 "mdof",

@@ -87,6 +87,10 @@ fn bench(c: &mut Criterion) {
         g.bench_with_input(BenchmarkId::new("pairwise", &tag), &p, |b, p| {
             b.iter(|| default.solve(p, &|_| {}).expect("solve"))
         });
+        let p = common::friction_workload(trajectories(), precision, false);
+        g.bench_with_input(BenchmarkId::new("friction", &tag), &p, |b, p| {
+            b.iter(|| default.solve(p, &|_| {}).expect("solve"))
+        });
         let p = common::mdof_workload(trajectories(), precision, false);
         g.bench_with_input(BenchmarkId::new("mdof", &tag), &p, |b, p| {
             b.iter(|| default.solve(p, &|_| {}).expect("solve"))

@@ -59,6 +59,29 @@ pub fn pairwise_workload(n: usize, precision: Precision, lyapunov: bool) -> Ense
     }
 }
 
+/// The same workload on the friction model (issue 23): the per-pair tables of
+/// [`pairwise_workload`] with the friction arms, `mu = 0.05` (the default).
+pub fn friction_workload(n: usize, precision: Precision, lyapunov: bool) -> EnsembleProblem {
+    let model = gearwear::dynamics::ModelKind::Friction;
+    let config = Config::default();
+    let (curve, _) = gearwear::report::trajectory::pairwise_stiffness(&config, 1e6)
+        .expect("the default pair is valid");
+    let mp = model.setup(&config).expect("valid").model_params;
+    let mut p = EnsembleProblem {
+        model,
+        tables: vec![curve
+            .with_model(model)
+            .expect("per-pair channels")
+            .table(S)
+            .expect("finite tables")],
+        ..workload(n, precision, lyapunov)
+    };
+    for t in &mut p.trajectories {
+        t.model_params = mp;
+    }
+    p
+}
+
 /// The same workload on the multi-degree-of-freedom model (issue 11): the pair-wise tables of
 /// [`pairwise_workload`] between gear bodies on the default 5e8 N/m bearings with motor and
 /// load shafts (the 6-DOF configuration, state dimension 10).

@@ -27,8 +27,8 @@
 //!   of `u_s` matters only within `|delta'| / Omega_1` of the pitch point.
 //! * **Sign.** Regularised smoothly, `sg = tanh(zeta / eps)` with
 //!   [`crate::contact::FRICTION_SIGN_BAND`] `eps = 0.01` (slide speed 1 % of the base-circle
-//!   speed; for the study pair about 7 % of a mesh period around the pitch point, tens of RK4
-//!   steps at the usual `S`): smooth in time, so RK4 keeps its order (a jump tabulated at fixed
+//!   speed; `|sg| < 0.96` over 9 % of a mesh period around the study pair's pitch point, 11
+//!   RK4 steps at `S = 128`): smooth in time, so RK4 keeps its order (a jump tabulated at fixed
 //!   nodes would sit at a node, not at the pitch point, and cost RK4 its order in the step that
 //!   crosses it), and a traction that rises linearly through pure rolling, as measured EHL
 //!   traction curves do below a few per cent slide-to-roll.
