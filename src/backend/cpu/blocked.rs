@@ -117,6 +117,11 @@ pub(crate) fn dispatch<M: Model, R: Real, K: PhaseSource<M, R>, const L: usize>(
     // tangent the register pressure doubles and one register's worth wins.
     let f32_lanes = std::mem::size_of::<R>() == 4;
     let tangent = prep.settings.lyapunov;
+    // A node wider than the pair-wise model's (12 channels with the cosine; the friction
+    // model's 17) takes one register's worth in f32 on AVX-512: at two, the f32 friction
+    // kernel ran at 1.7e7 trajectory-steps/s, at one 1.6e8 (the f64 rate), measured
+    // interleaved on the Zen 4; the lanes are independent, so the bits are the same.
+    let wide_node = M::Phase::<R>::LEN > 12;
     macro_rules! with_w {
         ($f:ident, $w:literal) => {
             if L == 1 {
@@ -132,6 +137,7 @@ pub(crate) fn dispatch<M: Model, R: Real, K: PhaseSource<M, R>, const L: usize>(
         // (`SimdLevel::is_supported`, checked by the caller).
         SimdLevel::Avx512 => unsafe {
             match (f32_lanes, tangent) {
+                (true, _) if wide_node => with_w!(run_avx512, 8),
                 (true, _) | (false, false) => with_w!(run_avx512, 16),
                 (false, true) => with_w!(run_avx512, 8),
             }
