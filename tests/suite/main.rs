@@ -28,6 +28,7 @@ mod dynamic_wear_shards;
 mod ensemble_determinism;
 mod ensemble_wear;
 mod fourier;
+mod friction;
 mod fuzz_config;
 mod fuzz_grammars;
 mod geometry;
