@@ -37,8 +37,8 @@ use crate::error::{Error, Result};
 use crate::io::csv::{Cell, CsvTable};
 use crate::wear::control::{error_ratio, first_step_cycles, step_factor, SHRINK_LIMIT};
 use crate::wear::dynamic::adaptive::{
-    deflection_floor_m, max_depth_m, max_diff_m, merge_bands, AdaptiveSpec, StepStats, Transition,
-    MIN_STEP_OF_RUN, RESOLUTION_FLOOR_OF_RUN,
+    deflection_floor_m, max_depth_m, max_diff_m, merge_bands, step_transition, AdaptiveSpec,
+    StepStats, Transition, MIN_STEP_OF_RUN, RESOLUTION_FLOOR_OF_RUN,
 };
 use crate::wear::dynamic::{
     block_settings, class_label, BlockReport, ForceSource, LoopState, WearLoop, WearTerms,
@@ -1124,6 +1124,28 @@ pub fn read_state(dir: &Path) -> Result<Option<AdaptiveEnsembleState>> {
     Ok(Some(s))
 }
 
+/// A scenario's transition list from its accepted profiles `records` and every switch the
+/// bisections located (`raw`, in order): one transition per accepted step with switches, from
+/// its first switch's class to its last one's, bracketed by their ends
+/// ([`step_transition`], as the single-pair loop lists them). A bisection midpoint's own class,
+/// met on the way through a change, is not a class of an accepted profile, so it is not listed
+/// (merging the raw switches across steps had made bands such as `unresolved -> unresolved`
+/// out of a P8 -> P4 -> P2 run-in); the class at any cycles still reads `raw` ([`at_cycles`]).
+fn step_transitions(records: &[BlockReport], raw: &[Transition]) -> Vec<Transition> {
+    records
+        .windows(2)
+        .filter_map(|w| {
+            let (a, b) = (w[0].cycles, w[1].cycles);
+            let inside: Vec<Transition> = raw
+                .iter()
+                .filter(|t| t.cycles_high > a && t.cycles_high <= b)
+                .cloned()
+                .collect();
+            step_transition(&inside)
+        })
+        .collect()
+}
+
 /// The result files of a finished state.
 fn finish(
     dir: &Path,
@@ -1152,7 +1174,7 @@ fn finish(
         .map(|(j, m)| ScenarioSteps {
             scenario: first + j as u64,
             stats: m.stats.clone(),
-            transitions: merge_bands(m.raw.clone()),
+            transitions: merge_bands(step_transitions(&st.records[j], &m.raw)),
             worn_through_at: m.state.worn_through_at,
         })
         .collect::<Vec<_>>();
