@@ -1,6 +1,6 @@
 //! `gearwear runup`'s inputs as a user gives them (issue 22), checked and resolved into the
 //! ramps' [`RunupSpec`]s and the stationary response beside them ([`prepare`]), then run
-//! ([`Prepared::run`]: the ramps each on a thread, the JSON summary) and written ([`write`]).
+//! ([`Prepared::run`]: the ramps each on a thread, the JSON summary) and written ([`write()`]).
 //! The command line (fields are flags, `--from-rpm`) and the Python package (keyword
 //! arguments, `from_rpm`; a field named as a flag is renamed there) both go through here, so
 //! that both accept and refuse the same values with the same messages and give the same JSON.
@@ -20,7 +20,7 @@ use serde_json::json;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Files [`write`] writes.
+/// Files [`write()`] writes.
 pub const FILES: [&str; 3] = ["runup.csv", "runup.json", "runup.svg"];
 
 /// Largest `table_oversample`.

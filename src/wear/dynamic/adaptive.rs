@@ -35,7 +35,7 @@
 //! same step (the upper end of the first bracket differs from the accepted end) is located
 //! the same way. The step's transition in the list is from the class of the accepted profile
 //! at its start to that at its end, from the first switch's lower bracket end to the last
-//! switch's upper one ([`step_transition`]): a midpoint's class met on the way (solved from
+//! switch's upper one (`step_transition`): a midpoint's class met on the way (solved from
 //! the lower end's dynamic state while the attractor changes, often `quasi-periodic` or
 //! `unresolved`) is not a class of an accepted profile and is not listed. Consecutive
 //! switches back and forth between two classes (A -> B -> A ...) over accepted steps are one

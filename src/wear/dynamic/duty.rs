@@ -227,7 +227,7 @@ pub struct DutyRun {
     pub records: Vec<Vec<BlockReport>>,
     /// Per bin, its transitions between accepted profiles: one per accepted step whose class
     /// changes, from the class at its start to that at its end (the classes of the records on
-    /// either side), bracketed by the bisection ([`super::adaptive::step_transition`]); bands
+    /// either side), bracketed by the bisection (`adaptive::step_transition`); bands
     /// merged.
     pub transitions: Vec<Vec<Transition>>,
     /// Per bin, every switch the bisection located, the midpoints' own classes included
