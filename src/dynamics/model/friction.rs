@@ -49,7 +49,7 @@
 //! model's and the two agree **bit for bit**. Tangent: as the pair-wise model's with `k_j`
 //! (the friction term is linear in `p_j`: the exact Jacobian).
 
-use super::pairwise::{e_slot, k_slot, r_slot, K_BACK, SLOTS};
+use super::pairwise::{e_slot, k_slot, mesh_forces, r_slot, K_BACK, SLOTS};
 use super::study::{mesh_consts, BACKLASH, FH_W2, LOAD, NEG_BACKLASH, NEG_TWO_XI};
 use super::Model;
 use crate::dynamics::params::TrajectoryParams;
@@ -247,22 +247,12 @@ impl<const RELIEF: bool> Model for PairwiseFriction<RELIEF> {
         ([v, R::madd(-ph[K_BACK], q, acc)], aux)
     }
 
-    /// The normal mesh forces (the pair-wise model's: friction acts across the line of action,
-    /// so it adds nothing to the normal load).
+    /// The normal mesh forces (the pair-wise model's `mesh_forces`, whose channels this
+    /// model's node starts with: friction acts across the line of action, so it adds nothing
+    /// to the normal load).
     #[inline(always)]
     fn contact_forces<R: Arith>(c: &[R; 9], ph: &[R; 17], y: &[R; 2]) -> [R; 2] {
-        let zero = R::zero();
-        let u = y[0] + c[NEG_BACKLASH];
-        let mut drive = zero;
-        for j in 0..SLOTS {
-            let p = (u - separation::<R, RELIEF>(c, ph, j)).max_sel(zero);
-            drive = if j == 0 {
-                ph[k_slot(j)] * p
-            } else {
-                R::madd(ph[k_slot(j)], p, drive)
-            };
-        }
-        [drive, ph[K_BACK] * (y[0] + c[BACKLASH]).min_sel(zero)]
+        mesh_forces::<R, RELIEF>(c, c[c::RELIEF], ph, y[0])
     }
 
     #[inline(always)]

@@ -199,7 +199,7 @@ pub(crate) fn engaged_stiffness<R: Arith>(ph: &[R; 11], aux: &[R; 4]) -> R {
 pub(crate) fn mesh_forces<R: Arith, const RELIEF: bool>(
     c: &[R],
     a: R,
-    ph: &[R; 11],
+    ph: &[R],
     x: R,
 ) -> [R; 2] {
     let zero = R::zero();
