@@ -29,12 +29,11 @@ fn side() -> usize {
 fn spec(n: usize, precision: Precision) -> BasinSpec {
     let config = gearwear::config::Config::default();
     let d = &config.dynamics;
-    let table =
-        gearwear::report::trajectory::study_stiffness(&config, 0.0, d.stiffness, d.harmonics)
-            .unwrap()
-            .0
-            .table(d.steps_per_period)
-            .unwrap();
+    let table = gearwear::dynamics::curve::study_stiffness(&config, 0.0, d.stiffness, d.harmonics)
+        .unwrap()
+        .0
+        .table(d.steps_per_period)
+        .unwrap();
     BasinSpec {
         model: ModelKind::Study,
         table,

@@ -34,6 +34,7 @@ LAYERS = [
     ("lib.rs", 99, "crate root"),
     ("config.rs", 1, "configuration"),
     ("io", 1, "io"),
+    ("plot", 1, "io"),
     ("gear", 2, "geometry"),
     ("stiffness", 3, "stiffness"),
     ("fourier.rs", 3, "stiffness"),
@@ -47,12 +48,12 @@ LAYERS = [
     ("ensemble", 11, "ensembles"),
     ("response", 11, "ensembles"),
     ("basins", 11, "ensembles"),
+    ("simulation", 11, "ensembles"),
     ("wear/dynamic", 12, "studies"),
     ("wear/scenarios.rs", 12, "studies"),
     ("wear/scenario_files.rs", 12, "studies"),
     ("wear/scenarios/", 12, "studies"),
     ("study", 12, "studies"),
-    ("report/simulate_inputs.rs", 12, "studies"),
     ("report", 13, "writers and plots"),
 ]
 

@@ -30,7 +30,8 @@
 //!
 //! ```
 //! use gearwear::dynamics::{IntegrationSettings, TrajectoryParams};
-//! use gearwear::report::trajectory::{simulate, SimulationSpec, StiffnessCurve};
+//! use gearwear::dynamics::curve::StiffnessCurve;
+//! use gearwear::simulation::{simulate, SimulationSpec};
 //!
 //! let config = gearwear::config::Config::default(); // the study's Table 1
 //! let geometry = gearwear::gear::GearPair::new(&config)?.report();
@@ -53,7 +54,7 @@
 //! ## Cargo features
 //! * `gpu` (default): the WGSL/wgpu backend, [`backend::gpu`]. Without it, asking for the GPU
 //!   backend is an [`Error::Gpu`] that says it is not compiled in; `auto` is the CPU path.
-//! * `plot` (default): SVG plots through plotters ([`report::plot`]). Without it, writing a plot
+//! * `plot` (default): SVG plots through plotters ([`plot`]). Without it, writing a plot
 //!   is an error that says plotting is not compiled in.
 
 #![warn(missing_docs)]
@@ -70,9 +71,11 @@ pub mod fourier;
 pub mod gear;
 pub mod io;
 pub mod lubrication;
+pub mod plot;
 pub mod profile;
 pub mod report;
 pub mod response;
+pub mod simulation;
 pub mod stiffness;
 pub mod study;
 pub mod version;

@@ -48,9 +48,9 @@ pub fn workload(n: usize, precision: Precision, lyapunov: bool) -> EnsembleProbl
 
 /// The same workload on the pair-wise contact model (issue 8 §4): the study pair after 10^6
 /// wear cycles (default wear coefficient), each tooth pair with its own stiffness and wear
-/// deviation (`report::trajectory::pairwise_stiffness`).
+/// deviation (`gearwear::dynamics::curve::pairwise_stiffness`).
 pub fn pairwise_workload(n: usize, precision: Precision, lyapunov: bool) -> EnsembleProblem {
-    let (curve, _) = gearwear::report::trajectory::pairwise_stiffness(&Config::default(), 1e6)
+    let (curve, _) = gearwear::dynamics::curve::pairwise_stiffness(&Config::default(), 1e6)
         .expect("the default pair is valid");
     EnsembleProblem {
         model: gearwear::dynamics::ModelKind::Pairwise,
@@ -64,7 +64,7 @@ pub fn pairwise_workload(n: usize, precision: Precision, lyapunov: bool) -> Ense
 pub fn friction_workload(n: usize, precision: Precision, lyapunov: bool) -> EnsembleProblem {
     let model = gearwear::dynamics::ModelKind::Friction;
     let config = Config::default();
-    let (curve, _) = gearwear::report::trajectory::pairwise_stiffness(&config, 1e6)
+    let (curve, _) = gearwear::dynamics::curve::pairwise_stiffness(&config, 1e6)
         .expect("the default pair is valid");
     let mp = model.setup(&config).expect("valid").model_params;
     let mut p = EnsembleProblem {

@@ -2,6 +2,7 @@
 //! scalar RK4 reference step and the physical-to-nondimensional conversion.
 
 pub mod config;
+pub mod curve;
 pub mod lumped;
 pub mod model;
 pub mod nodes;
@@ -16,4 +17,4 @@ pub use model::{Model, ModelKind};
 pub use nodes::{forcing_nodes, StiffnessNodes};
 pub use params::TrajectoryParams;
 pub use phase::PhaseTable;
-pub use problem::{EnsembleProblem, IntegrationSettings, Precision};
+pub use problem::{recording_settings, EnsembleProblem, IntegrationSettings, Precision};

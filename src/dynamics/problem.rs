@@ -318,3 +318,28 @@ impl EnsembleProblem {
         Ok(())
     }
 }
+/// The recording settings `simulate` uses for a run of `periods` with `transient`: every
+/// recorded period is a Poincaré point (up to 4096), and the series covers the last 240
+/// recorded periods (240 is divisible by every period up to 6 and by 8, 10, 12, 15, 16, so
+/// sub-harmonic lines of those orbits fall exactly on FFT bins) at 16 samples per period, or
+/// the largest divisor of `S` below 16 when 16 does not divide `S`.
+pub fn recording_settings(
+    steps_per_period: u32,
+    periods: u32,
+    transient: u32,
+) -> IntegrationSettings {
+    let rec = periods.saturating_sub(transient);
+    let ssp = (1..=16u32)
+        .rev()
+        .find(|d| steps_per_period % d == 0)
+        .unwrap_or(1);
+    IntegrationSettings {
+        steps_per_period,
+        periods,
+        transient,
+        poincare_points: rec.min(4096),
+        series_samples_per_period: ssp,
+        series_periods: rec.min(240),
+        ..IntegrationSettings::default()
+    }
+}

@@ -166,7 +166,7 @@ impl WearModel for PairwiseWear {
             .map(|w| {
                 let phase =
                     crate::contact::PairPhase::build(&base, w.as_ref().map(|w| [&w[0], &w[1]]), m)?;
-                crate::report::trajectory::StiffnessCurve::pairwise("", phase, relief.clone())?
+                crate::dynamics::curve::StiffnessCurve::pairwise("", phase, relief.clone())?
                     .with_model(self.model)?
                     .table(steps)
             })

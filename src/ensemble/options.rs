@@ -14,7 +14,7 @@ use crate::ensemble::sweep::Sweep;
 use crate::ensemble::wear_states::{FixedStiffness, WearModel};
 use crate::error::{Error, Result};
 use crate::fourier::FourierSeries;
-use crate::report::simulate_inputs::FieldName;
+use crate::simulation::inputs::FieldName;
 
 /// One ensemble's inputs; `None` takes the configuration's value.
 #[derive(Debug, Clone, Default)]

@@ -16,7 +16,7 @@ use super::wear_states::WearStatesInfo;
 use crate::dynamics::{IntegrationSettings, Precision};
 use crate::error::{Error, Result};
 use crate::io::csv::format_num;
-use crate::report::plot::Plot;
+use crate::plot::Plot;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;

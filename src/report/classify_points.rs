@@ -5,9 +5,9 @@
 
 use crate::analysis::{classify, Classification};
 use crate::backend::{EnsembleSolution, TrajectoryStatus};
+use crate::dynamics::curve::StiffnessCurve;
 use crate::dynamics::{IntegrationSettings, ModelKind, Precision, TrajectoryParams};
 use crate::error::{Error, Result};
-use crate::report::trajectory::StiffnessCurve;
 
 /// A user's recorded trajectory, as the classifier reads it.
 #[derive(Debug, Clone)]

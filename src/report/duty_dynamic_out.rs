@@ -5,7 +5,7 @@
 
 use crate::error::Result;
 use crate::io::csv::{Cell, CsvTable};
-use crate::report::plot::Plot;
+use crate::plot::Plot;
 use crate::wear::dynamic::class_label;
 use crate::wear::dynamic::duty::DutyDynamicResult;
 use crate::wear::scenarios::adaptive::{at_cycles, grid};

@@ -3,11 +3,7 @@
 
 pub mod classify_points;
 pub mod duty_dynamic_out;
-pub mod plot;
-#[cfg(feature = "plot")]
-pub mod raster;
 pub mod response_out;
 pub mod runup_inputs;
 pub mod runup_out;
-pub mod simulate_inputs;
 pub mod trajectory;

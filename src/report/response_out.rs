@@ -2,8 +2,8 @@
 //! 4 significant digits), the jumps in words, the hysteresis bands that have width, and the
 //! plot of both branches with the jumps marked.
 
-use super::plot::{Marker, Plot};
 use crate::io::text::{sig, sig_keep, table};
+use crate::plot::{Marker, Plot};
 use crate::response::{Direction, Jump, ResponseResult, ResponseStep, SweptParam};
 use std::fmt::Write as _;
 

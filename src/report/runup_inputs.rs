@@ -7,10 +7,11 @@
 
 use crate::backend::cpu::CpuBackend;
 use crate::config::Config;
+use crate::dynamics::curve::StiffnessCurve;
+use crate::dynamics::recording_settings;
 use crate::dynamics::{ModelKind, StiffnessRepresentation, TrajectoryParams};
 use crate::error::{Error, Result};
 use crate::io::csv::{Cell, CsvTable};
-use crate::report::trajectory::{self, recording_settings, StiffnessCurve};
 use crate::response::runup::{
     interpolation_error, runup_checked, InterpolationError, PhaseCurve, RunupRun, RunupSpec,
 };
@@ -373,7 +374,8 @@ fn phase_curve(
             format!("an integer in [1, {MAX_OVERSAMPLE}]"),
         ));
     }
-    let curve: StiffnessCurve = trajectory::model_stiffness(config, model, args.wear_cycles)?;
+    let curve: StiffnessCurve =
+        crate::dynamics::curve::model_stiffness(config, model, args.wear_cycles)?;
     // One mesh stiffness as a Fourier series: evaluated exactly at every phase.
     if !model.per_pair() && d.stiffness == StiffnessRepresentation::Fourier {
         return Ok((
@@ -429,7 +431,7 @@ fn stationary_spec(
             (a.min(l), b.max(h))
         });
     let d = &config.dynamics;
-    let curve = trajectory::model_stiffness(config, model, args.wear_cycles)?;
+    let curve = crate::dynamics::curve::model_stiffness(config, model, args.wear_cycles)?;
     let s = d.steps_per_period;
     let mut settings = recording_settings(s, 200, 120);
     settings.series_samples_per_period = if s % 64 == 0 { 64 } else { s };

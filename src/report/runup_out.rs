@@ -2,8 +2,8 @@
 //! window) against `w_h` beside the stationary branches of `gearwear response`, the jumps
 //! marked; the jump speeds in words.
 
-use super::plot::{Marker, Plot};
 use crate::io::text::sig;
+use crate::plot::{Marker, Plot};
 use crate::response::runup::RunupRun;
 use crate::response::runup_profile::SpeedScale;
 use crate::response::{Direction, ResponseResult};

@@ -20,7 +20,7 @@ use crate::contact::{ContactAnalysis, MeshContact};
 use crate::error::Result;
 use crate::gear::{backlash, GearPair};
 use crate::io::csv::{Cell, CsvTable};
-use crate::report::plot::Plot;
+use crate::plot::Plot;
 use crate::wear::depth::{implications, run_to_severity, Implication};
 use crate::wear::{calibrate, calibrate_depth, severity, tooth_wear, DepthMeasure, STUDY_TABLE3};
 use rayon::prelude::*;

@@ -7,7 +7,7 @@ use crate::backend::EnsembleSolution;
 use crate::dynamics::EnsembleProblem;
 use crate::error::Result;
 use crate::io::csv::{Cell, CsvTable};
-use crate::report::plot::{Plot, Series, Style};
+use crate::plot::{Plot, Series, Style};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;

@@ -10,7 +10,7 @@ use crate::backend::Backend;
 use crate::config::Config;
 use crate::dynamics::IntegrationSettings;
 use crate::error::Result;
-use crate::report::plot::Plot;
+use crate::plot::Plot;
 use crate::wear::dynamic::{self, class_label, BlockReport, DynamicWearResult, DynamicWearSpec};
 use serde::Serialize;
 use std::path::Path;

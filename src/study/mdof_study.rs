@@ -12,7 +12,7 @@ use crate::contact::PairPhase;
 use crate::dynamics::lumped::LumpedSystem;
 use crate::dynamics::{EnsembleProblem, IntegrationSettings, ModelKind, TrajectoryParams};
 use crate::error::Result;
-use crate::report::trajectory::{self, SimulationSpec};
+use crate::simulation::SimulationSpec;
 use rayon::prelude::*;
 use serde::Serialize;
 use std::path::Path;
@@ -60,15 +60,19 @@ pub struct MdofStudy {
 /// Both models at one wear state and load.
 fn case(config: &Config, sys: &LumpedSystem, load: f64, w: &WearPoint) -> Result<MdofCase> {
     let d = &config.dynamics;
-    let settings = trajectory::recording_settings(d.steps_per_period, d.periods, d.transient);
+    let settings = crate::dynamics::recording_settings(d.steps_per_period, d.periods, d.transient);
     let phase = PairPhase::build(
         config,
         w.wear.as_ref().map(|w| [&w[0], &w[1]]),
         config.stiffness.samples_per_period,
     )?;
-    let pw = trajectory::StiffnessCurve::pairwise(format!("{:e} cycles", w.cycles), phase, None)?;
-    let run = |stiffness: trajectory::StiffnessCurve, params: TrajectoryParams| {
-        trajectory::simulate(
+    let pw = crate::dynamics::curve::StiffnessCurve::pairwise(
+        format!("{:e} cycles", w.cycles),
+        phase,
+        None,
+    )?;
+    let run = |stiffness: crate::dynamics::curve::StiffnessCurve, params: TrajectoryParams| {
+        crate::simulation::simulate(
             &SimulationSpec {
                 params,
                 psi_rad: d.psi_rad,
@@ -126,7 +130,7 @@ pub fn mdof_study(
 
     // Frequency sweeps, unworn, both models.
     let phase = PairPhase::build(config, None, config.stiffness.samples_per_period)?;
-    let table = trajectory::StiffnessCurve::pairwise("unworn", phase, None)?
+    let table = crate::dynamics::curve::StiffnessCurve::pairwise("unworn", phase, None)?
         .table(settings.steps_per_period)?;
     let mut sweeps = Vec::new();
     for (model, params) in [

@@ -14,7 +14,7 @@ use crate::config::Config;
 use crate::contact::PairPhase;
 use crate::dynamics::{EnsembleProblem, ModelKind, PhaseTable, TrajectoryParams};
 use crate::error::Result;
-use crate::report::trajectory::{self, SimulationSpec};
+use crate::simulation::SimulationSpec;
 use crate::wear::{severity, tooth_wear, STUDY_TABLE3};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -120,14 +120,14 @@ pub(crate) fn wear_points(config: &Config) -> Result<Vec<WearPoint>> {
 /// Both models at one wear state and load.
 fn case(config: &Config, calibration: &str, load: f64, w: &WearPoint) -> Result<PairwiseCase> {
     let d = &config.dynamics;
-    let settings = trajectory::recording_settings(d.steps_per_period, d.periods, d.transient);
+    let settings = crate::dynamics::recording_settings(d.steps_per_period, d.periods, d.transient);
     let params = TrajectoryParams { load, ..d.params() };
     let phase = PairPhase::build(
         config,
         w.wear.as_ref().map(|w| [&w[0], &w[1]]),
         config.stiffness.samples_per_period,
     )?;
-    let pw_curve = trajectory::StiffnessCurve::pairwise(
+    let pw_curve = crate::dynamics::curve::StiffnessCurve::pairwise(
         format!(
             "pair-wise, {calibration} calibration, {:e} cycles",
             w.cycles
@@ -139,9 +139,10 @@ fn case(config: &Config, calibration: &str, load: f64, w: &WearPoint) -> Result<
         .wear
         .as_ref()
         .map_or(0.0, |w| 1e6 * w[0].max_depth_m().max(w[1].max_depth_m()));
-    let study_curve = trajectory::curve_of(&w.stiffness, w.cycles, d.stiffness, d.harmonics)?;
+    let study_curve =
+        crate::dynamics::curve::curve_of(&w.stiffness, w.cycles, d.stiffness, d.harmonics)?;
     let run = |stiffness| {
-        trajectory::simulate(
+        crate::simulation::simulate(
             &SimulationSpec {
                 params,
                 psi_rad: d.psi_rad,
@@ -187,7 +188,7 @@ fn wear_tables(config: &Config, cycles: &[f64], steps: u32) -> Result<WearTables
         .par_iter()
         .map(|(n, w)| {
             let t = PairPhase::build(config, w.as_ref().map(|w| [&w[0], &w[1]]), m)
-                .and_then(|p| trajectory::StiffnessCurve::pairwise("", p, None))
+                .and_then(|p| crate::dynamics::curve::StiffnessCurve::pairwise("", p, None))
                 .and_then(|c| c.table(steps));
             (*n, t)
         })

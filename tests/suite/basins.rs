@@ -187,7 +187,7 @@ fn continuation_against_the_load_keeps_the_ids_and_tilts_the_fractions() {
 fn study_light_table(steps: u32) -> PhaseTable {
     let config = gearwear::config::Config::default();
     let d = &config.dynamics;
-    gearwear::report::trajectory::study_stiffness(&config, 0.0, d.stiffness, d.harmonics)
+    gearwear::dynamics::curve::study_stiffness(&config, 0.0, d.stiffness, d.harmonics)
         .unwrap()
         .0
         .table(steps)
@@ -375,7 +375,7 @@ fn rigid_multi_dof_basins_are_the_pairwise_basins() {
         mdof: MdofConfig::rigid(),
         ..gearwear::config::Config::default()
     };
-    let curve = gearwear::report::trajectory::pairwise_stiffness(&config, 0.0)
+    let curve = gearwear::dynamics::curve::pairwise_stiffness(&config, 0.0)
         .unwrap()
         .0;
     let grid = BasinGrid {

@@ -17,12 +17,11 @@ use gpu_support::{gpu, gpu_f64};
 fn spec(precision: Precision) -> BasinSpec {
     let config = gearwear::config::Config::default();
     let d = &config.dynamics;
-    let table =
-        gearwear::report::trajectory::study_stiffness(&config, 0.0, d.stiffness, d.harmonics)
-            .unwrap()
-            .0
-            .table(128)
-            .unwrap();
+    let table = gearwear::dynamics::curve::study_stiffness(&config, 0.0, d.stiffness, d.harmonics)
+        .unwrap()
+        .0
+        .table(128)
+        .unwrap();
     BasinSpec {
         model: ModelKind::Study,
         table,

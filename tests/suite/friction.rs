@@ -22,12 +22,12 @@ use gearwear::backend::gpu::GpuOptions;
 use gearwear::backend::{Backend, EnsembleSolution, TrajectoryStatus};
 use gearwear::config::Config;
 use gearwear::contact::{PairPhase, FRICTION_SIGN_BAND};
+use gearwear::dynamics::curve::StiffnessCurve;
 use gearwear::dynamics::model::friction::{friction_moments, param, FrictionModel};
 use gearwear::dynamics::model::pairwise::TIP_RELIEF_UM;
 use gearwear::dynamics::model::{consts_in, Model};
 use gearwear::dynamics::phase::{node_rows, phase_at};
 use gearwear::dynamics::{forcing_nodes, EnsembleProblem, ModelKind, Precision};
-use gearwear::report::trajectory::StiffnessCurve;
 use gpu_support::*;
 
 /// `n` trajectories of `model` over loads in [0.02, 0.10] on the synthetic pair's tables (two

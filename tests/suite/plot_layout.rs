@@ -2,9 +2,7 @@
 //! `-5.55e-17`), no legend box covers a plotted point, the palette is readable on white, and
 //! the response plot marks its jumps in a shape and colour no curve uses.
 
-use gearwear::report::plot::{
-    contrast_on_white, tick_label, ticks, LegendPlace, Plot, Style, PALETTE,
-};
+use gearwear::plot::{contrast_on_white, tick_label, ticks, LegendPlace, Plot, Style, PALETTE};
 use gearwear::report::response_out::response_plot;
 use gearwear::response::{Direction, Jump, ResponseResult, ResponseStep, SweptParam};
 
@@ -50,7 +48,7 @@ fn the_rendered_axes_use_those_ticks() {
 
 /// The pixels each series of `p` covers: every point, and each line segment sampled every
 /// pixel (computed here from the layout's linear map, not by the plot's own obstacle code).
-fn covered(p: &Plot, l: &gearwear::report::plot::Layout) -> Vec<(f64, f64)> {
+fn covered(p: &Plot, l: &gearwear::plot::Layout) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     for s in &p.series {
         let px: Vec<(f64, f64)> = s

@@ -2,7 +2,7 @@
 
 use gearwear::io::csv::{Cell, CsvTable};
 use gearwear::io::{write_json_atomic, write_text_atomic};
-use gearwear::report::plot::Plot;
+use gearwear::plot::Plot;
 
 #[test]
 fn csv_refuses_non_finite_and_names_the_column() {
@@ -95,7 +95,7 @@ fn plot_renders_svg_with_labels_and_skips_non_finite() {
 
 #[test]
 fn tick_labels_are_compact() {
-    use gearwear::report::plot::tick_label;
+    use gearwear::plot::tick_label;
     assert_eq!(tick_label(0.0), "0");
     assert_eq!(tick_label(0.25), "0.25");
     assert_eq!(tick_label(2.0), "2");

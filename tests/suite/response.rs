@@ -18,11 +18,10 @@ use gearwear::config::Config;
 use gearwear::dynamics::{
     IntegrationSettings, ModelKind, PhaseTable, Precision, StiffnessNodes, TrajectoryParams,
 };
-use gearwear::report::trajectory;
 use gearwear::response::{response, Direction, ResponseSpec, SweptParam};
 
 fn settings(precision: Precision) -> IntegrationSettings {
-    let mut s = trajectory::recording_settings(128, 160, 100);
+    let mut s = gearwear::dynamics::recording_settings(128, 160, 100);
     s.series_samples_per_period = 64;
     s.series_periods = s.recorded_periods();
     s.precision = precision;
@@ -81,7 +80,7 @@ fn linear_oscillator_matches_the_analytic_response_both_ways() {
 #[test]
 fn heavy_load_backlash_softening_jump_and_hysteresis() {
     let config = Config::default();
-    let (curve, _) = trajectory::study_stiffness(
+    let (curve, _) = gearwear::dynamics::curve::study_stiffness(
         &config,
         0.0,
         config.dynamics.stiffness,

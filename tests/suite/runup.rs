@@ -18,11 +18,11 @@
 use gearwear::backend::cpu::CpuBackend;
 use gearwear::backend::Backend;
 use gearwear::config::Config;
+use gearwear::dynamics::curve::StiffnessCurve;
 use gearwear::dynamics::{
     EnsembleProblem, IntegrationSettings, ModelKind, PhaseTable, StiffnessRepresentation,
     TrajectoryParams,
 };
-use gearwear::report::trajectory::{self, StiffnessCurve};
 use gearwear::response::runup::{
     node_phase_rad, runup, PhaseCurve, RampWindow, RunupRun, RunupSpec,
 };
@@ -35,7 +35,7 @@ const S: u32 = 64;
 
 fn study_curve() -> StiffnessCurve {
     let c = Config::default();
-    trajectory::study_stiffness(&c, 0.0, StiffnessRepresentation::Fourier, 10)
+    gearwear::dynamics::curve::study_stiffness(&c, 0.0, StiffnessRepresentation::Fourier, 10)
         .unwrap()
         .0
 }
@@ -144,7 +144,9 @@ fn a_constant_speed_ramp_is_simulate_bit_for_bit_study_and_pairwise() {
     assert_same_run(&run, &sol, window);
     // Pair-wise model, its table at 4 x the nodes, interpolated (exactly at the nodes).
     let c = Config::default();
-    let pw = trajectory::pairwise_stiffness(&c, 0.0).unwrap().0;
+    let pw = gearwear::dynamics::curve::pairwise_stiffness(&c, 0.0)
+        .unwrap()
+        .0;
     let mut sp = spec(PhaseCurve::Table(pw.table(4 * S).unwrap()), 0.08, profile);
     sp.model = ModelKind::Pairwise;
     let run = runup(&sp).unwrap();
@@ -208,7 +210,7 @@ fn the_phase_of_a_linear_ramp_is_its_closed_form() {
 /// The stationary response (up sweep) of the study model at `load` over `values`.
 fn stationary(load: f64, values: Vec<f64>, s: u32) -> Vec<(f64, f64, f64)> {
     let curve = study_curve();
-    let mut settings = trajectory::recording_settings(s, 200, 120);
+    let mut settings = gearwear::dynamics::recording_settings(s, 200, 120);
     settings.series_samples_per_period = s;
     settings.series_periods = settings.recorded_periods();
     let spec = ResponseSpec {
@@ -432,7 +434,7 @@ fn bad_profiles_and_windows_are_refused_naming_the_field() {
     assert!(runup(&sp).is_err());
     // A pair-wise table given to the study model is refused, not misread.
     sp.model = ModelKind::Study;
-    let pw = trajectory::pairwise_stiffness(&Config::default(), 0.0)
+    let pw = gearwear::dynamics::curve::pairwise_stiffness(&Config::default(), 0.0)
         .unwrap()
         .0;
     sp.curve = PhaseCurve::Table(pw.table(S).unwrap());

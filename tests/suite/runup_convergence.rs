@@ -13,8 +13,8 @@
 //!   refused naming the flag.
 
 use gearwear::config::Config;
+use gearwear::dynamics::curve::StiffnessCurve;
 use gearwear::dynamics::{ModelKind, StiffnessRepresentation, TrajectoryParams};
-use gearwear::report::trajectory::{self, StiffnessCurve};
 use gearwear::response::runup::{
     check_convergence, compare_runs, runup_checked, PhaseCurve, RunupSpec, CONVERGENCE_ENVELOPE_TOL,
 };
@@ -24,7 +24,7 @@ use std::sync::Arc;
 
 fn study_curve() -> StiffnessCurve {
     let c = Config::default();
-    trajectory::study_stiffness(&c, 0.0, StiffnessRepresentation::Fourier, 10)
+    gearwear::dynamics::curve::study_stiffness(&c, 0.0, StiffnessRepresentation::Fourier, 10)
         .unwrap()
         .0
 }

@@ -16,7 +16,7 @@ use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
 use gearwear::ensemble::shard::Shard;
 use gearwear::error::Error;
 use gearwear::fourier::FourierSeries;
-use gearwear::report::simulate_inputs::{SimulateInputs, StiffnessInput};
+use gearwear::simulation::inputs::{SimulateInputs, StiffnessInput};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods};
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
@@ -907,7 +907,7 @@ fn simulate<'py>(
     let sim = py
         .detach(|| {
             let spec = inputs.resolve(&c, &kw_name)?;
-            gearwear::report::trajectory::simulate(&spec, check_convergence)
+            gearwear::simulation::simulate(&spec, check_convergence)
         })
         .map_err(py_err)?;
     let summary = sim.summary();

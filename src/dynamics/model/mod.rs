@@ -122,7 +122,7 @@ pub enum StiffnessInput {
     /// user's Fourier file (`--stiffness FILE`).
     Mesh,
     /// Each tooth pair's stiffness and profile deviation from the gear geometry (the pair-wise
-    /// tables of `report::trajectory::pairwise_stiffness`); a Fourier file cannot give them.
+    /// tables of `crate::dynamics::curve::pairwise_stiffness`); a Fourier file cannot give them.
     PerPair,
 }
 

@@ -19,31 +19,31 @@ pub(super) fn eight_cases(
         .flat_map(|&l| (0..worn_states.len()).map(move |k| (l, k)))
         .collect();
     #[allow(clippy::type_complexity)]
-    let sims: Vec<Result<(f64, usize, trajectory::Simulation, String)>> = case_specs
+    let sims: Vec<Result<(f64, usize, crate::simulation::Simulation, String)>> = case_specs
         .par_iter()
         .map(|&(load, k)| {
             let (n, ns) = &worn_states[k];
-            let stiffness = trajectory::curve_of(ns, *n, d.stiffness, harmonics)?;
+            let stiffness = crate::dynamics::curve::curve_of(ns, *n, d.stiffness, harmonics)?;
             let spec = SimulationSpec {
                 params: TrajectoryParams { load, ..d.params() },
                 psi_rad: d.psi_rad,
-                settings: trajectory::recording_settings(
+                settings: crate::dynamics::recording_settings(
                     d.steps_per_period,
                     d.periods,
                     d.transient,
                 ),
                 stiffness,
             };
-            let sim = trajectory::simulate(&spec, options.check_convergence)?;
+            let sim = crate::simulation::simulate(&spec, options.check_convergence)?;
             let other = match d.stiffness {
                 StiffnessRepresentation::Fourier => StiffnessRepresentation::Exact,
                 StiffnessRepresentation::Exact => StiffnessRepresentation::Fourier,
             };
             let other_spec = SimulationSpec {
-                stiffness: trajectory::curve_of(ns, *n, other, harmonics)?,
+                stiffness: crate::dynamics::curve::curve_of(ns, *n, other, harmonics)?,
                 ..spec
             };
-            let other_label = trajectory::simulate(&other_spec, false)?
+            let other_label = crate::simulation::simulate(&other_spec, false)?
                 .analysis
                 .classification
                 .label();
@@ -105,7 +105,7 @@ pub(super) fn initial_state_check(
     let s = d.steps_per_period;
     let stiffness = worn
         .iter()
-        .map(|(n, ns)| trajectory::curve_of(ns, *n, d.stiffness, d.harmonics)?.nodes(s))
+        .map(|(n, ns)| crate::dynamics::curve::curve_of(ns, *n, d.stiffness, d.harmonics)?.nodes(s))
         .collect::<Result<Vec<_>>>()?;
     let g = IC_GRID;
     let at = |i: usize| -1.0 + 2.0 * i as f64 / (g - 1) as f64;
@@ -123,7 +123,7 @@ pub(super) fn initial_state_check(
     }
     let prob = EnsembleProblem {
         model: ModelKind::Study,
-        settings: trajectory::recording_settings(s, d.periods, d.transient),
+        settings: crate::dynamics::recording_settings(s, d.periods, d.transient),
         psi_rad: d.psi_rad,
         tables: stiffness.into_iter().map(PhaseTable::from).collect(),
         trajectories: trajs,

@@ -23,7 +23,7 @@ pub(super) fn wear_bifurcations(
     let mut stiffness = Vec::with_capacity(nw);
     for &n in &wear_cycles {
         let ns = table.at(wear::severity(k_w, n))?;
-        stiffness.push(trajectory::curve_of(&ns, n, d.stiffness, harmonics)?.nodes(s)?);
+        stiffness.push(crate::dynamics::curve::curve_of(&ns, n, d.stiffness, harmonics)?.nodes(s)?);
     }
     let settings = bifurcation_settings(options, s);
     let base = d.params();
@@ -86,7 +86,8 @@ pub(super) fn omega_bifurcations(
         .map(|j| w0 + (w1 - w0) * j as f64 / (no - 1) as f64)
         .collect();
     let unworn_nodes: StiffnessNodes =
-        trajectory::curve_of(&worn_states[0].1, 0.0, d.stiffness, harmonics)?.nodes(s)?;
+        crate::dynamics::curve::curve_of(&worn_states[0].1, 0.0, d.stiffness, harmonics)?
+            .nodes(s)?;
     let mut trajs = Vec::new();
     for &load in &STUDY_LOADS {
         for &w in &omegas {

@@ -45,6 +45,7 @@ use crate::analysis::Regime;
 use crate::backend::{Backend, EnsembleSolution, TrajectoryStatus};
 use crate::config::Config;
 use crate::contact::{MeshContact, PairPhase, UnitTipRelief};
+use crate::dynamics::curve::StiffnessCurve;
 use crate::dynamics::model::pairwise::{k_slot, SLOTS};
 use crate::dynamics::model::{consts_in, Model, PairwiseModel};
 use crate::dynamics::phase::{node_rows, phase_at};
@@ -53,7 +54,6 @@ use crate::dynamics::{
 };
 use crate::error::{Error, Result};
 use crate::gear::GearPair;
-use crate::report::trajectory::StiffnessCurve;
 use crate::stiffness::{mesh_curve, pair_stiffness_total, ToothWear};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};

@@ -11,9 +11,8 @@ use gearwear::config::Config;
 use gearwear::dynamics::{ModelKind, PhaseTable, Precision, TrajectoryParams};
 use gearwear::ensemble::param::Param;
 use gearwear::error::Error;
-use gearwear::report::plot::Plot;
-use gearwear::report::raster::{category_color, CategoryRaster, LegendEntry};
-use gearwear::report::trajectory;
+use gearwear::plot::raster::{category_color, CategoryRaster, LegendEntry};
+use gearwear::plot::Plot;
 use std::path::{Path, PathBuf};
 
 /// Flags of `gearwear basins`.
@@ -189,7 +188,7 @@ impl Setup<'_> {
     /// The phase table of the model after `cycles` wear cycles.
     fn table(&self, cycles: f64) -> anyhow::Result<PhaseTable> {
         let s = self.settings.steps_per_period;
-        let curve = trajectory::model_stiffness(self.config, self.model, cycles)?;
+        let curve = gearwear::dynamics::curve::model_stiffness(self.config, self.model, cycles)?;
         Ok(curve.table(s)?)
     }
 
@@ -266,7 +265,7 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
         .into());
     }
     let mut settings =
-        trajectory::recording_settings(d.steps_per_period, args.periods, args.transient);
+        gearwear::dynamics::recording_settings(d.steps_per_period, args.periods, args.transient);
     settings.poincare_points = args.points;
     settings.series_samples_per_period = 0;
     settings.series_periods = 0;

@@ -8,7 +8,7 @@ use gearwear::contact::summary::{summary, wear_states, ContactSummary};
 use gearwear::contact::{ContactAnalysis, MeshContact};
 use gearwear::error::Error;
 use gearwear::io::csv::{Cell, CsvTable};
-use gearwear::report::plot::Plot;
+use gearwear::plot::Plot;
 use gearwear::wear::{check_cycles, STUDY_TABLE3};
 use std::path::{Path, PathBuf};
 

@@ -8,7 +8,7 @@ use gearwear::ensemble::checkpoint::DirMode;
 use gearwear::ensemble::options::EnsembleOptions;
 use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
 use gearwear::ensemble::shard::{detect_from_env, ShardOrigin};
-use gearwear::report::simulate_inputs::flag_name;
+use gearwear::simulation::inputs::flag_name;
 use std::io::IsTerminal;
 use std::path::PathBuf;
 

@@ -6,7 +6,7 @@ use super::Global;
 use gearwear::config::Config;
 use gearwear::dynamics::lumped::{system_for, ModesReport};
 use gearwear::dynamics::ModelKind;
-use gearwear::report::plot::Plot;
+use gearwear::plot::Plot;
 use std::path::PathBuf;
 
 /// Flags of `gearwear modes`.

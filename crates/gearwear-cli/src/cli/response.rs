@@ -4,12 +4,12 @@
 
 use gearwear::backend::select::{select_backend, BackendKind};
 use gearwear::config::Config;
+use gearwear::dynamics::recording_settings;
 use gearwear::dynamics::{ModelKind, Precision, TrajectoryParams};
 use gearwear::ensemble::sweep::Sweep;
 use gearwear::error::Error;
 use gearwear::io::csv::{Cell, CsvTable};
 use gearwear::report::response_out;
-use gearwear::report::trajectory::{self, recording_settings};
 use gearwear::response::{response, ResponseResult, ResponseSpec, SweptParam};
 use std::path::{Path, PathBuf};
 
@@ -130,7 +130,7 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     for &n in &cycles {
         // The multi-DOF model reads the pair-wise tables; its chains carry the whole state
         // (gear rotations, bearing translations, shafts) from value to value.
-        let curve = trajectory::model_stiffness(&config, model, n)?;
+        let curve = gearwear::dynamics::curve::model_stiffness(&config, model, n)?;
         tables.push(curve.table(s)?);
     }
     let model_params = model.setup(&config)?.model_params;

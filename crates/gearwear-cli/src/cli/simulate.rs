@@ -2,8 +2,7 @@
 //! print the verdict (or JSON), and optionally write its CSV files and plots.
 
 use gearwear::config::Config;
-use gearwear::report::simulate_inputs::{flag_name, SimulateInputs, StiffnessInput};
-use gearwear::report::trajectory;
+use gearwear::simulation::inputs::{flag_name, SimulateInputs, StiffnessInput};
 use std::path::PathBuf;
 
 /// Flags of `gearwear simulate`. Every model flag defaults to the `[dynamics]` section of the
@@ -114,7 +113,7 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
         model: args.model,
     };
     let spec = inputs.resolve(&config, &flag_name)?;
-    let sim = trajectory::simulate(&spec, args.check_convergence)?;
+    let sim = gearwear::simulation::simulate(&spec, args.check_convergence)?;
     let summary = sim.summary();
     if let Some(dir) = &args.out {
         let files = sim.write(dir, "", "gearwear simulate")?;

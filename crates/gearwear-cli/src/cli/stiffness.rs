@@ -6,7 +6,7 @@ use gearwear::config::Config;
 use gearwear::error::Error;
 use gearwear::gear::GearPair;
 use gearwear::io::csv::{Cell, CsvTable};
-use gearwear::report::plot::Plot;
+use gearwear::plot::Plot;
 use gearwear::stiffness::summary::{check_harmonics, report, StiffnessReport, StiffnessSummary};
 use gearwear::stiffness::{pair_stiffness, MeshCurve, PairStiffness, ToothWear};
 use gearwear::wear::check_cycles;

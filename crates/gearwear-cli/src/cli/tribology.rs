@@ -9,7 +9,7 @@ use gearwear::contact::MeshContact;
 use gearwear::error::{check_positive, Error};
 use gearwear::io::csv::CsvTable;
 use gearwear::lubrication::{analyse, Tribology};
-use gearwear::report::plot::Plot;
+use gearwear::plot::Plot;
 use gearwear::wear::check_cycles;
 use std::path::{Path, PathBuf};
 

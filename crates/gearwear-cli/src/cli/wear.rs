@@ -7,7 +7,7 @@ use gearwear::error::Error;
 use gearwear::gear::GearPair;
 use gearwear::io::csv::{Cell, CsvTable};
 use gearwear::io::text::sig;
-use gearwear::report::plot::Plot;
+use gearwear::plot::Plot;
 use gearwear::wear::adaptive_history::{run_history_adaptive, QuasiStaticControl};
 use gearwear::wear::control;
 use gearwear::wear::depth::{implications, Implication};

@@ -5,12 +5,13 @@
 //! accept and refuse exactly the same values with the same messages.
 
 use crate::config::Config;
+use crate::dynamics::curve::StiffnessCurve;
 use crate::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
 use crate::dynamics::{ModelKind, TrajectoryParams};
 use crate::ensemble::param::Param;
 use crate::error::{check_range, Error, Result};
 use crate::fourier::FourierSeries;
-use crate::report::trajectory::{self, SimulationSpec, StiffnessCurve};
+use crate::simulation::SimulationSpec;
 
 /// Where a [`SimulateInputs`] takes its normalised mesh stiffness from.
 #[derive(Debug, Clone, Default)]
@@ -30,7 +31,7 @@ pub enum StiffnessInput {
 
 impl StiffnessInput {
     /// A Fourier file (`fourier.json` of `gearwear stiffness --out`), labelled as
-    /// [`trajectory::file_stiffness`] labels it.
+    /// [`crate::dynamics::curve::file_stiffness`] labels it.
     pub fn from_file(path: &std::path::Path) -> Result<Self> {
         let series = FourierSeries::read(path)?;
         Ok(StiffnessInput::Fourier {
@@ -184,7 +185,7 @@ impl SimulateInputs {
         }
         let mut stiffness = match (&self.stiffness, self.wear_cycles) {
             (StiffnessInput::Gear, cycles) if per_pair => {
-                trajectory::pairwise_stiffness(config, cycles.unwrap_or(0.0))?
+                crate::dynamics::curve::pairwise_stiffness(config, cycles.unwrap_or(0.0))?
                     .0
                     .with_model(model)?
             }
@@ -201,11 +202,14 @@ impl SimulateInputs {
             (StiffnessInput::Fourier { series, label }, None) => {
                 StiffnessCurve::from_fourier(label.clone(), series.clone()).with_model(model)?
             }
-            (StiffnessInput::Gear, cycles) => {
-                trajectory::study_stiffness(config, cycles.unwrap_or(0.0), d.stiffness, harmonics)?
-                    .0
-                    .with_model(model)?
-            }
+            (StiffnessInput::Gear, cycles) => crate::dynamics::curve::study_stiffness(
+                config,
+                cycles.unwrap_or(0.0),
+                d.stiffness,
+                harmonics,
+            )?
+            .0
+            .with_model(model)?,
         };
         if let Some(l) = model_label {
             stiffness.label.push_str(&l);
@@ -213,7 +217,7 @@ impl SimulateInputs {
         Ok(SimulationSpec {
             params,
             psi_rad: psi,
-            settings: trajectory::recording_settings(steps, periods, transient),
+            settings: crate::dynamics::recording_settings(steps, periods, transient),
             stiffness,
         })
     }

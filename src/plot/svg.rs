@@ -52,7 +52,7 @@ pub(super) fn layout(plot: &Plot) -> Result<Layout> {
 }
 
 fn render_with_layout(plot: &Plot) -> Result<(String, Layout)> {
-    crate::report::raster::ensure_fonts()?;
+    crate::plot::raster::ensure_fonts()?;
     let mut out = String::new();
     let layout;
     {
@@ -66,9 +66,9 @@ fn render_with_layout(plot: &Plot) -> Result<(String, Layout)> {
     Ok((out, layout))
 }
 
-/// Render `plot` to PNG bytes (plotters' bitmap backend, [`crate::report::raster`]).
+/// Render `plot` to PNG bytes (plotters' bitmap backend, [`crate::plot::raster`]).
 pub(super) fn render_png(plot: &Plot) -> Result<Vec<u8>> {
-    crate::report::raster::render_png(plot.size, |root| plot.draw(root).map(|_| ()))
+    crate::plot::raster::render_png(plot.size, |root| plot.draw(root).map(|_| ()))
 }
 
 type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
@@ -487,7 +487,7 @@ mod tests {
             }
             buf
         };
-        crate::report::raster::ensure_fonts().unwrap();
+        crate::plot::raster::ensure_fonts().unwrap();
         assert!(render(many) == render(base));
     }
 }

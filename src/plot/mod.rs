@@ -7,11 +7,14 @@ use std::path::Path;
 // The drawing through plotters; without the `plot` feature a stand-in whose every plot is an
 // error that says so.
 #[cfg(feature = "plot")]
-#[path = "plot/svg.rs"]
 mod svg;
 #[cfg(not(feature = "plot"))]
-#[path = "plot/no_svg.rs"]
+#[path = "no_svg.rs"]
 mod svg;
+
+/// PNG rasters (basin images, dense pictures).
+#[cfg(feature = "plot")]
+pub mod raster;
 
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,6 +1,6 @@
 //! PNG rasters for dense pictures (issue 10): basin images with one colour per attractor, and
 //! plots with too many points for a small SVG (a bifurcation diagram of 2·10^5 points is 19 MB
-//! as SVG and a few hundred kB as PNG). Line plots stay SVG ([`super::plot`]).
+//! as SVG and a few hundred kB as PNG). Line plots stay SVG ([`super`]).
 //!
 //! Text is drawn with DejaVu Sans compiled into the binary (the `dejavu` crate), registered
 //! with plotters' `ab_glyph` font backend once per process, so a PNG looks the same on every
@@ -266,14 +266,14 @@ fn tick(v: f64, range: f64) -> String {
     if v.abs() < 1e-9 * range.abs() {
         "0".into()
     } else {
-        super::plot::tick_label(v)
+        super::tick_label(v)
     }
 }
 
 /// A colour for category `k` (0-based): the Okabe–Ito palette first, then hues spread by the
 /// golden angle at two lightness levels (distinct for the first few hundred categories).
 pub fn category_color(k: usize) -> (u8, u8, u8) {
-    let p = &super::plot::PALETTE;
+    let p = &super::PALETTE;
     // The palette without black (diverged and the frame are dark).
     let base: Vec<(u8, u8, u8)> = p.iter().copied().filter(|c| *c != (0, 0, 0)).collect();
     if k < base.len() {
