@@ -32,7 +32,7 @@ LAYERS = [
     ("error.rs", 0, "base"),
     ("version.rs", 0, "base"),
     ("lib.rs", 99, "crate root"),
-    ("config.rs", 1, "configuration"),
+    ("config", 1, "configuration"),
     ("io", 1, "io"),
     ("plot", 1, "io"),
     ("gear", 2, "geometry"),

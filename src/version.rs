@@ -6,6 +6,13 @@
 /// The crate version (`CARGO_PKG_VERSION`).
 pub const GEARWEAR_VERSION: &str = env!("CARGO_PKG_VERSION");
 
+/// Format tag of an ensemble directory (`manifest.json`, batches, `trajectories.csv`), hashed
+/// into every run id.
+pub const ENSEMBLE_FORMAT: &str = "gearwear-ensemble/1";
+
+/// Format tag of an ensemble's `summary.json`.
+pub const ENSEMBLE_SUMMARY_FORMAT: &str = "gearwear-ensemble-summary/1";
+
 /// Format tag of the `reproduce` report's `summary.json` (its `format` field).
 pub const REPRODUCE_SUMMARY_FORMAT: &str = "gearwear-reproduce-summary/1";
 
@@ -50,12 +57,12 @@ pub const FORMAT_VERSIONS: &[FormatVersion] = &[
     },
     FormatVersion {
         output: "ensemble directory (manifest.json, batches/, trajectories.csv, run id)",
-        tag: crate::ensemble::run_id::FORMAT,
+        tag: ENSEMBLE_FORMAT,
         carried_in: "manifest.json `format`, hashed into the run id",
     },
     FormatVersion {
         output: "ensemble summary.json",
-        tag: crate::ensemble::output::SUMMARY_FORMAT,
+        tag: ENSEMBLE_SUMMARY_FORMAT,
         carried_in: "summary.json `format`",
     },
     FormatVersion {

@@ -142,9 +142,9 @@ impl BasinGrid {
         (self.x0.value(k % self.x0.n), self.v0.value(k / self.x0.n))
     }
 
-    /// Check both axes and the initial-state domain of [`crate::ensemble::param::Param`].
+    /// Check both axes and the initial-state domain of [`crate::config::param::Param`].
     pub fn validate(&self) -> Result<()> {
-        use crate::ensemble::param::Param;
+        use crate::config::param::Param;
         self.x0.validate("--x0")?;
         self.v0.validate("--v0")?;
         for (p, flag, a) in [(Param::X0, "--x0", self.x0), (Param::V0, "--v0", self.v0)] {

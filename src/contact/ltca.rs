@@ -11,7 +11,7 @@
 //! `k_j`. Unmodified and unworn, `delta = F / K(Y)` exactly.
 //!
 //! The Hertz pressure of each loaded pair is the maximum pressure `p_0 = 2 w / (pi a)` of a
-//! line contact of the two involute curvature radii ([`crate::wear::contact_point`]; the wear
+//! line contact of the two involute curvature radii ([`super::point::contact_point`]; the wear
 //! does not change the curvature radii there).
 
 use super::solve::{solve, MAX_PAIRS};
@@ -141,7 +141,7 @@ impl MeshContact {
             .enumerate()
             .map(|(g, &s)| {
                 let load = analysis.pair_load_n[g % m][g / m];
-                let c = crate::wear::contact_point(&self.pair, s, load / f);
+                let c = super::point::contact_point(&self.pair, s, load / f);
                 let (r1, r2) = self.pair.rolls_at(s);
                 PressurePoint {
                     position_m: s,

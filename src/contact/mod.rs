@@ -10,8 +10,8 @@
 
 pub mod ltca;
 pub mod phase;
+pub mod point;
 pub mod solve;
-pub mod summary;
 
 pub use ltca::{harmonics, ContactAnalysis, MeshContact, PressurePoint, HARMONICS};
 pub use phase::{PairPhase, UnitTipRelief, FRICTION_SIGN_BAND};

@@ -84,7 +84,7 @@ impl TrajectoryParams {
     pub fn validate(&self, n_stiffness: usize) -> Result<()> {
         // The domains are the one parameter table (`ensemble::param::Param::domain`), shared
         // with the command-line flags, the config and the ensemble's sweeps and samples.
-        use crate::ensemble::param::Param;
+        use crate::config::param::Param;
         check_non_negative("backlash", self.backlash)?;
         check_positive("backlash + 1 (finite)", self.backlash + 1.0)?;
         for (p, v) in [

@@ -5,7 +5,8 @@ pub mod inputs;
 pub mod merge;
 pub mod options;
 pub mod output;
-pub mod param;
+/// The parameter table (it lives with the configuration, which reads it too).
+pub use crate::config::param;
 pub mod rng;
 pub mod run_id;
 pub mod runner;

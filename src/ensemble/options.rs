@@ -4,10 +4,10 @@
 //! [`EnsembleSpec`] and the wear model the runner needs. `gearwear ensemble` (fields are flags,
 //! `--load`) and the Python package (keyword arguments, `load`) both go through here.
 
+use crate::config::param::Param;
 use crate::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
 use crate::dynamics::{IntegrationSettings, ModelKind, Precision};
 use crate::ensemble::inputs::{PairwiseWear, ResolvedConfig};
-use crate::ensemble::param::Param;
 use crate::ensemble::sample::Sample;
 use crate::ensemble::spec::{EnsembleSpec, StiffnessSource};
 use crate::ensemble::sweep::Sweep;

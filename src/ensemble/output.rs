@@ -24,7 +24,7 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 /// Format tag of `summary.json`.
-pub const SUMMARY_FORMAT: &str = "gearwear-ensemble-summary/1";
+pub const SUMMARY_FORMAT: &str = crate::version::ENSEMBLE_SUMMARY_FORMAT;
 
 /// Most Poincaré points per trajectory kept for the bifurcation diagram.
 pub const BIFURCATION_POINTS: usize = 64;

@@ -13,7 +13,7 @@ use serde::Serialize;
 use sha2::{Digest, Sha256};
 
 /// Format tag hashed into every run id, bumped when the output format changes.
-pub const FORMAT: &str = "gearwear-ensemble/1";
+pub const FORMAT: &str = crate::version::ENSEMBLE_FORMAT;
 
 #[derive(Serialize)]
 struct Identity<'a> {

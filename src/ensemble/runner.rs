@@ -128,12 +128,12 @@ fn batch_params(
     ids: std::ops::Range<u64>,
 ) -> Result<(
     Vec<TrajectoryParams>,
-    Vec<crate::ensemble::param::ParamValues>,
+    Vec<crate::config::param::ParamValues>,
 )> {
-    let v: Vec<(TrajectoryParams, crate::ensemble::param::ParamValues)> = ids
+    let v: Vec<(TrajectoryParams, crate::config::param::ParamValues)> = ids
         .into_par_iter()
         .map(
-            |id| -> Result<(TrajectoryParams, crate::ensemble::param::ParamValues)> {
+            |id| -> Result<(TrajectoryParams, crate::config::param::ParamValues)> {
                 let v = spec.values(id)?;
                 let g = |p: Param| v[p.index()];
                 let idx =
@@ -362,7 +362,7 @@ fn poincare_text(sol: &EnsembleSolution, outcomes: &[Outcome], first_id: u64) ->
 struct Prepared {
     b: u64,
     ids: std::ops::Range<u64>,
-    values: Vec<crate::ensemble::param::ParamValues>,
+    values: Vec<crate::config::param::ParamValues>,
     problem: EnsembleProblem,
 }
 

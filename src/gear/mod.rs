@@ -7,6 +7,8 @@
 //! `inv a = tan a - a`, tip shortening `k m`); Litvin & Fuentes, Gear Geometry (2004), ch. 10.
 
 pub mod backlash;
+pub mod tooth_form;
+pub mod validity;
 
 use crate::config::Config;
 use crate::error::{Error, Result};
@@ -224,7 +226,7 @@ impl GearPair {
             driven: g2,
         };
         pair.check_design()?;
-        crate::stiffness::validity::check(&pair)?;
+        validity::check(&pair)?;
         Ok(pair)
     }
 

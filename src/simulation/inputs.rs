@@ -4,11 +4,11 @@
 //! Python package (fields are keyword arguments, `load`) both go through here, so that both
 //! accept and refuse exactly the same values with the same messages.
 
+use crate::config::param::Param;
 use crate::config::Config;
 use crate::dynamics::curve::StiffnessCurve;
 use crate::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
 use crate::dynamics::{ModelKind, TrajectoryParams};
-use crate::ensemble::param::Param;
 use crate::error::{check_range, Error, Result};
 use crate::fourier::FourierSeries;
 use crate::simulation::SimulationSpec;

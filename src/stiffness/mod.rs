@@ -9,9 +9,7 @@
 pub mod iso;
 pub mod normalised;
 pub mod quadrature;
-pub mod summary;
 pub mod tooth;
-pub mod validity;
 
 pub use normalised::NormalisedStiffness;
 pub use tooth::{pair_stiffness, pair_stiffness_total, PairStiffness, ToothCompliance, ToothWear};

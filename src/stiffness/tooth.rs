@@ -14,6 +14,7 @@
 //! so `dy = r_b (alpha2 - a) cos a da` and its roll distance is `rho = r_b (alpha2 - a)`.
 
 use super::quadrature::integrate;
+pub use crate::gear::tooth_form::{involute_upper_limit, root_half_angle};
 use crate::gear::{Gear, GearPair};
 use serde::Serialize;
 
@@ -150,35 +151,6 @@ impl Elastic {
 /// Hertzian contact stiffness (linear, Yang & Lin 1987): `k_h = pi E L / (4 (1 - nu^2))`, N/m.
 pub fn hertz_stiffness(el: Elastic) -> f64 {
     std::f64::consts::PI * el.e_pa * el.width_m / (4.0 * (1.0 - el.nu * el.nu))
-}
-
-/// Upper limit `alpha` of the involute integrals: `alpha2` when the root circle lies below the
-/// base circle, else `alpha5 = alpha2 - sqrt((r_f / r_b)^2 - 1)`, where the involute meets the
-/// root circle (the involute radius at roll `t` is `r_b sqrt(1 + t^2)`).
-pub fn involute_upper_limit(g: &Gear) -> f64 {
-    if g.root_below_base() {
-        g.half_tooth_angle_base_rad
-    } else {
-        let q = g.root_radius_m / g.base_radius_m;
-        g.half_tooth_angle_base_rad - (q * q - 1.0).sqrt()
-    }
-}
-
-/// Half angle `theta_f` subtended by the tooth on the root circle (Sainsot's `S_f = 2 r_f
-/// theta_f`): `alpha3 = asin(r_b sin(alpha2) / r_f)` for a slab, else the polar angle of the
-/// involute where it meets the root circle.
-pub fn root_half_angle(g: &Gear) -> f64 {
-    let rb = g.base_radius_m;
-    let a2 = g.half_tooth_angle_base_rad;
-    if g.root_below_base() {
-        (rb * a2.sin() / g.root_radius_m).clamp(-1.0, 1.0).asin()
-    } else {
-        let a5 = involute_upper_limit(g);
-        let t = a2 - a5;
-        let x = rb * (a5.sin() + t * a5.cos());
-        let y = rb * (a5.cos() - t * a5.sin());
-        x.atan2(y)
-    }
 }
 
 /// Closed-form compliances of the slab between root and base circle for a load at angle

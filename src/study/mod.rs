@@ -5,12 +5,14 @@
 
 pub mod beyond;
 pub mod bifurcation;
+pub mod contact_summary;
 pub mod duty_cycle_study;
 pub mod dynamic_wear_study;
 pub mod lubricated_study;
 pub mod mdof_study;
 pub mod pairwise_study;
 pub mod reproduce;
+pub mod stiffness_summary;
 
 /// The study's two loads (light, heavy): the dimensionless mean load `F_m` of its cases.
 pub const STUDY_LOADS: [f64; 2] = [0.04, 0.08];

@@ -41,11 +41,11 @@ use super::dynamic::{
     block_settings, check_blocks, check_params, class_label, BlockReport, LoopState, WearLoop,
 };
 use crate::backend::Backend;
+use crate::config::param::Param;
 use crate::config::Config;
 use crate::dynamics::model::pairwise::TIP_RELIEF_UM;
 use crate::dynamics::{EnsembleProblem, IntegrationSettings, ModelKind, TrajectoryParams};
 use crate::ensemble::output::wilson_95;
-use crate::ensemble::param::Param;
 use crate::ensemble::sample::Sample;
 use crate::ensemble::shard::Shard;
 use crate::error::{Error, Result};

@@ -5,10 +5,10 @@
 use crate::ensemble_common;
 use ensemble_common::*;
 use gearwear::backend::cpu::CpuBackend;
+use gearwear::config::param::Param;
 use gearwear::dynamics::{DynamicsConfig, ModelKind, Precision};
 use gearwear::ensemble::checkpoint::DirMode;
 use gearwear::ensemble::merge::merge;
-use gearwear::ensemble::param::Param;
 use gearwear::ensemble::runner::{analysis_classifier, run, RunOptions, Runner};
 use gearwear::ensemble::sample::Sample;
 use gearwear::ensemble::shard::Shard;

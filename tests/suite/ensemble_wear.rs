@@ -2,10 +2,10 @@
 //! stiffness reduction the full wear computation predicts, within the table error the summary
 //! states; one table serves every trajectory.
 
+use gearwear::config::param::Param;
 use gearwear::config::Config;
 use gearwear::dynamics::{IntegrationSettings, ModelKind, StiffnessRepresentation};
 use gearwear::ensemble::inputs::GearWear;
-use gearwear::ensemble::param::Param;
 use gearwear::ensemble::spec::{EnsembleSpec, StiffnessSource};
 use gearwear::ensemble::sweep::Sweep;
 use gearwear::ensemble::wear_states::{WearModel, WearStates};

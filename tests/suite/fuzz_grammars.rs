@@ -1,7 +1,7 @@
 //! Property tests of the command-line grammars and the stiffness file reader: any input gives a
 //! valid value or an error naming what is wrong — never a panic, never a hang.
 
-use gearwear::ensemble::param::Param;
+use gearwear::config::param::Param;
 use gearwear::ensemble::sample::Sample;
 use gearwear::ensemble::shard::Shard;
 use gearwear::ensemble::sweep::Sweep;

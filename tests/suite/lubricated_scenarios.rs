@@ -270,7 +270,7 @@ fn refusals_name_the_input() {
     );
     // The parameter table's widest oil temperature is the lubricant's upper limit.
     assert_eq!(
-        gearwear::ensemble::param::Param::OilTemperatureC.domain().1,
+        gearwear::config::param::Param::OilTemperatureC.domain().1,
         gearwear::lubrication::config::MAX_OIL_TEMPERATURE_C
     );
     // `gearwear ensemble` has no lubricated contact: its sweeps refuse the scenario inputs.

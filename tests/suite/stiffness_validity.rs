@@ -4,10 +4,10 @@
 //! the formulas' ranges are refused with the range, naming the key.
 
 use gearwear::config::Config;
+use gearwear::gear::validity::{ISO_BAND, ISO_BAND_STANDARD_RACK, RIM_RATIO_RANGE};
 use gearwear::gear::GearPair;
 use gearwear::stiffness::iso::iso6336;
 use gearwear::stiffness::mesh_curve;
-use gearwear::stiffness::validity::{ISO_BAND, ISO_BAND_STANDARD_RACK, RIM_RATIO_RANGE};
 use proptest::prelude::*;
 
 /// Mean mesh stiffness (N/m) and its ratio to ISO's, or `None` when the design is refused.

@@ -290,9 +290,9 @@ fn stiffness<'py>(
         Some(h) => h as usize,
         None => c.dynamics.harmonics,
     };
-    gearwear::stiffness::summary::check_harmonics("harmonics", h, m).map_err(py_err)?;
+    gearwear::study::stiffness_summary::check_harmonics("harmonics", h, m).map_err(py_err)?;
     let mut rep = py
-        .detach(|| gearwear::stiffness::summary::report(&c, wear_cycles, h))
+        .detach(|| gearwear::study::stiffness_summary::report(&c, wear_cycles, h))
         .map_err(py_err)?;
     let samples = std::mem::take(&mut rep.summary.samples);
     let fourier = rep.summary.fourier.clone();
@@ -573,7 +573,7 @@ fn wear_dynamic_duty<'py>(
     )
     .map_err(py_kw_err)?;
     if let Some(v) = load {
-        gearwear::ensemble::param::Param::Load
+        gearwear::config::param::Param::Load
             .check("load", v)
             .map_err(py_err)?;
     }
@@ -758,7 +758,7 @@ fn contact<'py>(
         )));
     }
     let (_, _, out) = py
-        .detach(|| gearwear::contact::summary::analyse(&c, n, m as usize))
+        .detach(|| gearwear::study::contact_summary::analyse(&c, n, m as usize))
         .map_err(py_err)?;
     let d = to_py(py, &out)?.cast_into::<PyDict>()?;
     d.set_item("ste_um", arr1(py, out.ste_um))?;

@@ -4,11 +4,11 @@
 
 use super::Global;
 use gearwear::config::Config;
-use gearwear::contact::summary::{summary, wear_states, ContactSummary};
 use gearwear::contact::{ContactAnalysis, MeshContact};
 use gearwear::error::Error;
 use gearwear::io::csv::{Cell, CsvTable};
 use gearwear::plot::Plot;
+use gearwear::study::contact_summary::{summary, wear_states, ContactSummary};
 use gearwear::wear::{check_cycles, STUDY_TABLE3};
 use std::path::{Path, PathBuf};
 

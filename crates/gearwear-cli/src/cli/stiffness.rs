@@ -7,8 +7,10 @@ use gearwear::error::Error;
 use gearwear::gear::GearPair;
 use gearwear::io::csv::{Cell, CsvTable};
 use gearwear::plot::Plot;
-use gearwear::stiffness::summary::{check_harmonics, report, StiffnessReport, StiffnessSummary};
 use gearwear::stiffness::{pair_stiffness, MeshCurve, PairStiffness, ToothWear};
+use gearwear::study::stiffness_summary::{
+    check_harmonics, report, StiffnessReport, StiffnessSummary,
+};
 use gearwear::wear::check_cycles;
 use std::path::{Path, PathBuf};
 

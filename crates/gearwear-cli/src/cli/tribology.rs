@@ -4,12 +4,12 @@
 
 use super::Global;
 use gearwear::config::Config;
-use gearwear::contact::summary::wear_states;
 use gearwear::contact::MeshContact;
 use gearwear::error::{check_positive, Error};
 use gearwear::io::csv::CsvTable;
 use gearwear::lubrication::{analyse, Tribology};
 use gearwear::plot::Plot;
+use gearwear::study::contact_summary::wear_states;
 use gearwear::wear::check_cycles;
 use std::path::{Path, PathBuf};
 

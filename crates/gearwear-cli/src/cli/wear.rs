@@ -900,8 +900,8 @@ fn calibrated(args: &Args, config: &mut Config) -> anyhow::Result<Option<String>
 
 /// `gearwear wear --dynamic`.
 fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<()> {
+    use gearwear::config::param::Param;
     use gearwear::dynamics::TrajectoryParams;
-    use gearwear::ensemble::param::Param;
     use gearwear::wear::dynamic;
     let a = &args.dyn_args;
     let blocks = dynamic::check_blocks(cycles, a.blocks, a.block_cycles)?;
@@ -1405,7 +1405,7 @@ fn refuse_fixed_and_sampled(
     a: &DynamicArgs,
     samples: &[gearwear::ensemble::sample::Sample],
 ) -> Result<(), Error> {
-    use gearwear::ensemble::param::Param;
+    use gearwear::config::param::Param;
     let given = [
         (Param::Load, "--load", a.load),
         (Param::Omega, "--omega", a.omega),

@@ -21,7 +21,7 @@
 //!
 //! Over every design accepted (tooth counts 8..1000 that pass the design checks, shifts,
 //! addenda, bores in range) the mean mesh stiffness lies within [`ISO_BAND`] of ISO 6336-1's
-//! `c_gamma_alpha b` ([`super::iso::iso6336`]), and within the narrower
+//! `c_gamma_alpha b` ([`crate::stiffness::iso::iso6336`]), and within the narrower
 //! [`ISO_BAND_STANDARD_RACK`] where ISO's formula itself applies; the property tests in
 //! `tests/suite/stiffness_validity.rs` assert both.
 
@@ -89,7 +89,7 @@ fn check_gear(name: &str, g: &Gear) -> Result<()> {
             ),
         ));
     }
-    let theta = super::tooth::root_half_angle(g);
+    let theta = super::tooth_form::root_half_angle(g);
     if !(theta.is_finite() && theta >= MIN_ROOT_HALF_ANGLE_RAD) {
         // theta_f falls about as 1/z: the largest tooth count of this tooth form.
         let z_max = (g.teeth as f64 * theta / MIN_ROOT_HALF_ANGLE_RAD).floor();

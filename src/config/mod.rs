@@ -6,6 +6,8 @@
 //! `gearwear config` prints the full default with a comment per field, and that text parses back
 //! to [`Config::default`].
 
+pub mod param;
+
 use crate::dynamics::DynamicsConfig;
 use crate::error::{check_positive, check_range, Error, Result};
 use serde::{Deserialize, Serialize};
@@ -1051,7 +1053,7 @@ impl Section for GearConfig {
             )
         })?;
         // The rim ratio r_f / r_bore is checked against the fillet-foundation formula's range
-        // with the geometry (crate::stiffness::validity), where the root radius is known.
+        // with the geometry (crate::gear::validity), where the root radius is known.
         check_positive(&f("bore_radius_mm"), gc.bore_radius_mm)?;
         let md = &gc.modification;
         let fm = |k: &str| format!("{at}.modification.{k}");
@@ -1181,7 +1183,7 @@ pub const MAX_HARMONICS: usize = 1000;
 
 impl Section for DynamicsConfig {
     fn validate(&self, at: &str) -> Result<()> {
-        use crate::ensemble::param::Param;
+        use crate::config::param::Param;
         let d = self;
         // The model parameters' domains are the one table in `ensemble::param`.
         for (p, v) in [
