@@ -8,8 +8,7 @@
 use crate::error::{Error, Result};
 use serde::{Deserialize, Serialize};
 
-/// Smallest and largest allowed steps per mesh period.
-pub const STEPS_PER_PERIOD_RANGE: (u32, u32) = (8, 65536);
+pub use crate::config::dynamics::STEPS_PER_PERIOD_RANGE;
 
 /// Normalised mesh stiffness `kbar = k / K_m` of one wear state, at the `2S` half-step nodes
 /// of one mesh period (node `j` at mesh phase `Y = j / (2S)`, `Y = 0` at the entry of a pair).

@@ -2,6 +2,7 @@
 //! the studies (reproduce and its sections); their files are written through [`crate::io`].
 
 pub mod classify_points;
+pub mod config_toml;
 pub mod duty_dynamic_out;
 pub mod response_out;
 pub mod runup_inputs;

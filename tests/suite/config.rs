@@ -154,3 +154,30 @@ fn load_reads_a_file_and_names_missing_files() {
     let e = Config::load(Some(&dir.path().join("missing.toml"))).unwrap_err();
     assert!(e.to_string().contains("missing.toml"));
 }
+
+/// `[dynamics]`'s defaults are numbers written in the configuration layer (which imports no
+/// physics): they must stay the study's light-load case (`TrajectoryParams::study_light_load`,
+/// the study's Table 1 and §5: F_m = 0.04, xi = 0.05, f_h = 0.1, w_h = 1, b = 0.5) and the
+/// `simulate` integration defaults (`IntegrationSettings::default`), exactly.
+#[test]
+fn dynamics_defaults_equal_the_study_light_load_and_simulate_settings() {
+    use gearwear::dynamics::{DynamicsConfig, IntegrationSettings, Precision, TrajectoryParams};
+    let d = DynamicsConfig::default();
+    let p = TrajectoryParams::study_light_load();
+    let q = d.params();
+    assert_eq!(
+        [q.load, q.damping, q.fh, q.omega, q.backlash, q.x0, q.v0],
+        [p.load, p.damping, p.fh, p.omega, p.backlash, p.x0, p.v0]
+    );
+    assert_eq!(q.model_params, p.model_params);
+    let s = IntegrationSettings::default();
+    let t = d.settings(Precision::F64);
+    assert_eq!(
+        (t.steps_per_period, t.periods, t.transient),
+        (s.steps_per_period, s.periods, s.transient)
+    );
+    assert_eq!(
+        d.friction_coefficient,
+        gearwear::dynamics::model::friction::DEFAULT_MU
+    );
+}

@@ -76,7 +76,7 @@ pub const MU_RANGE: (f64, f64) = (0.0, 1.0);
 
 /// The friction coefficient `[dynamics] friction_coefficient` defaults to: 0.05, a typical
 /// mixed-EHL value for a spur pair (issue 23).
-pub const DEFAULT_MU: f64 = 0.05;
+pub const DEFAULT_MU: f64 = crate::config::dynamics::DEFAULT_FRICTION_COEFFICIENT;
 
 /// Channel of slot `j`'s signed arm about the driving gear, `sg_j rho_1(s_j) / r_b1`.
 pub const fn a1_slot(j: usize) -> usize {

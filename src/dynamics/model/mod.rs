@@ -24,47 +24,16 @@
 //! (`models!`); `tests/suite/model_interface.rs` checks that the toy [`LinearModel`] added this way
 //! runs on the CPU and the GPU.
 
-/// The registry: every model, one line each (`Variant: module::Type`), in documentation order.
-/// It is the one place the program names its models: the [`ModelKind`] selector, the module
-/// declarations, the lists and the single dispatch point `with_model!` are generated from it.
-/// Adding a model adds its file here, its WGSL part under `shaders/models/` and one line below
-/// (docs/architecture.md, "Adding a model").
-macro_rules! models {
-    ($($cb:ident)::+ ! $args:tt) => {
-        $($cb)::+ ! { $args
-            Study: study::StudyModel,
-            Pairwise: pairwise::PairwiseModel,
-            Friction: friction::FrictionModel,
-            Mdof: mdof::MdofModel,
-            Linear: linear::LinearModel,
-        }
-    };
-}
-pub(crate) use models;
-
-/// Generates the module declarations and [`ModelKind`] from the registry.
-macro_rules! declare_models {
+/// Generates the module declarations from the registry ([`crate::config::dynamics`]'s
+/// `models!`, which also declares [`ModelKind`]).
+macro_rules! declare_model_modules {
     (() $($v:ident : $m:ident :: $t:ident),* $(,)?) => {
         $(pub mod $m; pub use $m::$t;)*
-
-        /// Which model a problem integrates: the run-time selector of a [`Model`] type, one
-        /// variant per registered model (`Model::NAME` in files and on the command line).
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-        #[serde(rename_all = "lowercase")]
-        pub enum ModelKind {
-            $(
-                #[doc = concat!("[`", stringify!($t), "`] (module `", stringify!($m), "`).")]
-                $v,
-            )*
-        }
-
-        impl ModelKind {
-            /// Every model, in documentation order (the registry's).
-            pub const ALL: &'static [ModelKind] = &[$(ModelKind::$v),*];
-        }
     };
 }
-models!(declare_models!());
+pub(crate) use crate::config::dynamics::models;
+models!(declare_model_modules!());
+pub use crate::config::dynamics::ModelKind;
 
 /// The dispatch arms of `with_model!`, generated from the registry.
 macro_rules! with_model_arms {
@@ -95,7 +64,6 @@ use super::params::TrajectoryParams;
 use super::rk4::Arith;
 use crate::config::Config;
 use crate::error::{Error, Result};
-use serde::{Deserialize, Serialize};
 use std::ops::{Index, IndexMut};
 
 /// A fixed-length vector of `T` (`[T; N]`): the state, the constants and the node values of a
@@ -171,13 +139,6 @@ pub trait ModelVisitor {
     type Output;
     /// The computation for model `M`.
     fn visit<M: Model>(self) -> Self::Output;
-}
-
-impl Default for ModelKind {
-    /// The study's model.
-    fn default() -> Self {
-        ModelKind::Study
-    }
 }
 
 impl ModelKind {
