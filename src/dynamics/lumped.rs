@@ -9,7 +9,6 @@
 //! Time and length scales are the study model's: `omega_n = sqrt(K_m / m_e)`, `l` the
 //! configured reference length (`gear::backlash::reference_length_m`).
 
-use super::model::mdof::param;
 use super::nondim::{
     from_gear_pair, InertiaModel, NondimOptions, ReferenceLength, STEEL_DENSITY_KG_PER_M3,
 };
@@ -173,31 +172,6 @@ impl LumpedSystem {
     pub fn from_config(config: &Config) -> Result<Self> {
         let km = crate::stiffness::unworn(config)?.reference_mean_n_per_m;
         Self::new(config, km)
-    }
-
-    /// The model's nondimensional parameters ([`param`]) for
-    /// [`crate::dynamics::TrajectoryParams::model_params`].
-    pub fn model_params(&self) -> [f64; 16] {
-        let me = self.equivalent_mass_kg;
-        let km = self.mesh_stiffness_mean_n_per_m;
-        let z = (km * me).sqrt();
-        let mut p = [0.0; 16];
-        for i in 0..2 {
-            let r = self.base_radius_m[i];
-            if self.bearing_stiffness_n_per_m[i].is_finite() {
-                p[param::MU1 + i] = me / self.masses_kg[i];
-                p[param::KAPPA1 + i] = self.bearing_stiffness_n_per_m[i] / km;
-                p[param::GAMMA1 + i] = self.bearing_damping_n_s_per_m[i] / z;
-                p[param::CLEAR1 + i] = self.bearing_clearance_m[i] / self.reference_length_m;
-            }
-            p[param::RHO1 + i] = me * r * r / self.inertias_kg_m2[i];
-            if let Some(j) = self.end_inertias_kg_m2[i] {
-                p[param::RHO_M + i] = me * r * r / j;
-                p[param::SIGMA1 + i] = self.shaft_stiffness_n_m_per_rad[i] / (r * r * km);
-                p[param::GAMMA_S1 + i] = self.shaft_damping_n_m_s_per_rad[i] / (r * r * z);
-            }
-        }
-        p
     }
 
     /// The linearised undamped system at the mean mesh stiffness in physical coordinates:

@@ -1,6 +1,7 @@
 //! The nondimensional gear dynamics: parameters, stiffness node tables, the problem type, the
 //! scalar RK4 reference step and the physical-to-nondimensional conversion.
 
+pub mod arith;
 pub mod config;
 pub mod curve;
 pub mod lumped;

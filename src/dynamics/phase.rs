@@ -182,7 +182,7 @@ pub fn phase_at<M: super::model::Model>(rows: &[f64], node: usize) -> M::Phase<f
 /// The rows a CPU integrator reads: the table's channels plus the forcing cosine at each node,
 /// in the working precision (rounded once from f64), with node `2S` (= node 0) appended so
 /// step `j` reads rows `2j, 2j + 1, 2j + 2` without a wrap. Row width `table width + 1`.
-pub fn node_rows<R: super::rk4::Real>(table: &PhaseTable, forcing: &[f64]) -> Vec<R> {
+pub fn node_rows<R: super::arith::Real>(table: &PhaseTable, forcing: &[f64]) -> Vec<R> {
     let w = table.width();
     let n = table.nodes();
     let mut rows = Vec::with_capacity((n + 1) * (w + 1));

@@ -255,9 +255,6 @@ fn mdof_block(m: &MdofConfig) -> String {
 
 /// The `[gear.<name>.modification]` block of [`Config::to_commented_toml`]; optional fields
 /// that are absent are printed commented out.
-
-/// The `[gear.NAME.modification]` block: each relief field with its value, or commented out
-/// with an example start diameter.
 fn modification_block(name: &str, m: &ModificationConfig, examples: [String; 2]) -> String {
     let num = toml_float;
     let opt = |key: &str, v: Option<f64>, example: &str| match v {

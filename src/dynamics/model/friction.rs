@@ -53,7 +53,7 @@ use super::pairwise::{e_slot, k_slot, mesh_forces, r_slot, K_BACK, SLOTS};
 use super::study::{mesh_consts, BACKLASH, FH_W2, LOAD, NEG_BACKLASH, NEG_TWO_XI};
 use super::Model;
 use crate::dynamics::params::TrajectoryParams;
-use crate::dynamics::rk4::Arith;
+use crate::dynamics::arith::Arith;
 
 /// Indices of the model's entries in [`TrajectoryParams::model_params`].
 pub mod param {

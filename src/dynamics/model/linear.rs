@@ -20,7 +20,7 @@
 
 use super::Model;
 use crate::dynamics::params::TrajectoryParams;
-use crate::dynamics::rk4::Arith;
+use crate::dynamics::arith::Arith;
 
 /// The linear mesh oscillator (a zero-sized marker; see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

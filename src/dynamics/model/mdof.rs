@@ -61,7 +61,7 @@ use super::pairwise::{engaged_stiffness, mesh_accel, mesh_forces};
 use super::study::{mesh_consts, NEG_TWO_XI};
 use super::Model;
 use crate::dynamics::params::TrajectoryParams;
-use crate::dynamics::rk4::{dead_zone_edges, Arith};
+use crate::dynamics::arith::{dead_zone_edges, Arith};
 
 /// Indices of the model's entries in [`TrajectoryParams::model_params`].
 pub mod param {
@@ -97,6 +97,34 @@ pub mod param {
     pub const GAMMA_S1: usize = 14;
     /// `gamma_s2 = c_s2 / (r_b2^2 sqrt(K_m m_e))`.
     pub const GAMMA_S2: usize = 15;
+}
+
+impl crate::dynamics::lumped::LumpedSystem {
+    /// The model's nondimensional parameters ([`param`]; this model's file says how the lumped system becomes its
+    /// parameters, so the lumped system itself does not name them) for
+    /// [`crate::dynamics::TrajectoryParams::model_params`].
+    pub fn model_params(&self) -> [f64; 16] {
+        let me = self.equivalent_mass_kg;
+        let km = self.mesh_stiffness_mean_n_per_m;
+        let z = (km * me).sqrt();
+        let mut p = [0.0; 16];
+        for i in 0..2 {
+            let r = self.base_radius_m[i];
+            if self.bearing_stiffness_n_per_m[i].is_finite() {
+                p[param::MU1 + i] = me / self.masses_kg[i];
+                p[param::KAPPA1 + i] = self.bearing_stiffness_n_per_m[i] / km;
+                p[param::GAMMA1 + i] = self.bearing_damping_n_s_per_m[i] / z;
+                p[param::CLEAR1 + i] = self.bearing_clearance_m[i] / self.reference_length_m;
+            }
+            p[param::RHO1 + i] = me * r * r / self.inertias_kg_m2[i];
+            if let Some(j) = self.end_inertias_kg_m2[i] {
+                p[param::RHO_M + i] = me * r * r / j;
+                p[param::SIGMA1 + i] = self.shaft_stiffness_n_m_per_rad[i] / (r * r * km);
+                p[param::GAMMA_S1 + i] = self.shaft_damping_n_m_s_per_rad[i] / (r * r * z);
+            }
+        }
+        p
+    }
 }
 
 /// Step-constant indices (after the five shared mesh constants).

@@ -60,8 +60,8 @@ macro_rules! with_model {
 }
 pub(crate) use with_model;
 
+use super::arith::Arith;
 use super::params::TrajectoryParams;
-use super::rk4::Arith;
 use crate::config::Config;
 use crate::error::{Error, Result};
 use std::ops::{Index, IndexMut};
@@ -382,7 +382,7 @@ pub trait Model: Copy + Send + Sync + 'static {
 
 /// Step constants of trajectory `p` rounded once from f64 to `R` (component by component).
 #[inline(always)]
-pub fn consts_in<M: Model, R: crate::dynamics::rk4::Real>(p: &TrajectoryParams) -> M::Consts<R> {
+pub fn consts_in<M: Model, R: crate::dynamics::arith::Real>(p: &TrajectoryParams) -> M::Consts<R> {
     let c = M::consts(p);
     let mut out = M::Consts::<R>::splat(R::ZERO);
     for i in 0..M::Consts::<R>::LEN {
@@ -393,7 +393,7 @@ pub fn consts_in<M: Model, R: crate::dynamics::rk4::Real>(p: &TrajectoryParams) 
 
 /// A state of model `M` rounded once from f64 to `R`.
 #[inline(always)]
-pub fn state_in<M: Model, R: crate::dynamics::rk4::Real>(y: &M::State<f64>) -> M::State<R> {
+pub fn state_in<M: Model, R: crate::dynamics::arith::Real>(y: &M::State<f64>) -> M::State<R> {
     let mut out = M::State::<R>::splat(R::ZERO);
     for i in 0..M::State::<R>::LEN {
         out[i] = R::from_f64(y[i]);

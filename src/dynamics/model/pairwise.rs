@@ -29,7 +29,7 @@
 use super::study::{mesh_consts, BACKLASH, FH_W2, LOAD, NEG_BACKLASH, NEG_TWO_XI};
 use super::Model;
 use crate::dynamics::params::TrajectoryParams;
-use crate::dynamics::rk4::Arith;
+use crate::dynamics::arith::Arith;
 
 /// Pair slots of the model: enough for every spur pair with contact ratio below 3.
 pub const SLOTS: usize = 3;

@@ -7,13 +7,13 @@
 //! Displacements in units of the reference length `l`, time in units of `1 / omega_n`.
 //!
 //! # Arithmetic, in order (what the WGSL part `shaders/models/study.wgsl` mirrors)
-//! With `g = madd(f_h w_h^2, cos, F_m)`, `nc2 = -(2 xi)` and `f` as [`crate::dynamics::rk4::dead_zone`]:
+//! With `g = madd(f_h w_h^2, cos, F_m)`, `nc2 = -(2 xi)` and `f` as [`crate::dynamics::arith::dead_zone`]:
 //! `x' = v`, `v' = madd(-kbar, f(x), madd(nc2, v, g))`; tangent
 //! `dx' = dv`, `dv' = madd(-(kbar if f(x) != 0 else 0), dx, nc2 * dv)`.
 
 use super::Model;
 use crate::dynamics::params::TrajectoryParams;
-use crate::dynamics::rk4::{dead_zone_edges, Arith};
+use crate::dynamics::arith::{dead_zone_edges, Arith};
 
 /// The study's model (a zero-sized marker; see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
