@@ -21,7 +21,7 @@
 //! backends, the analysis, the commands) takes a model as a type parameter or asks
 //! [`ModelKind`]'s methods, which reach the model through the one dispatch point
 //! `with_model!`. Adding a model adds one file here, one WGSL part and one registry line
-//! (`models!`); `tests/suite/model_interface.rs` checks that the toy [`LinearModel`] added this way
+//! (`models!` in [`crate::config::dynamics`]); `tests/suite/model_interface.rs` checks that the toy [`LinearModel`] added this way
 //! runs on the CPU and the GPU.
 
 /// Generates the module declarations from the registry ([`crate::config::dynamics`]'s
