@@ -7,6 +7,7 @@
 //! to [`Config::default`].
 
 pub mod dynamics;
+pub mod lubricant;
 pub mod mdof;
 pub mod param;
 
@@ -36,7 +37,7 @@ pub struct Config {
     /// `[lubricant]`: the oil and its temperature (`gearwear tribology`, the `lambda` wear law);
     /// absent: no lubrication model, every other result unchanged.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub lubricant: Option<crate::lubrication::LubricantConfig>,
+    pub lubricant: Option<lubricant::LubricantConfig>,
     /// `[duty_cycle]`: variable loading as bins of torque and speed (`gearwear wear`'s
     /// quasi-static run, [`crate::wear::duty_cycle`]); absent: the constant `[operating]` load,
     /// every result unchanged.
@@ -689,7 +690,7 @@ impl Config {
         self.wear.validate("wear")?;
         self.dynamics.validate("dynamics")?;
         self.mdof.validate()?;
-        crate::lubrication::validate_config(self)?;
+        lubricant::validate_config(self)?;
         if let Some(d) = &self.duty_cycle {
             d.validate("duty_cycle")?;
             for (i, b) in d.bin.iter().enumerate() {

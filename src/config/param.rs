@@ -222,10 +222,9 @@ impl Param {
             // dynamics layer.
             Param::FrictionCoefficient => (0.0, 1.0),
             // The widest ranges any configuration accepts (the lowest pour point allowed to
-            // `lubrication::config::MAX_OIL_TEMPERATURE_C`, written out here: this table is
-            // below the lubrication layer; `[gear.*] roughness_ra_um`; the ISO 3448 grades;
+            // `MAX_OIL_TEMPERATURE_C`; `[gear.*] roughness_ra_um`; the ISO 3448 grades;
             // `[operating] driven_speed_rpm`); each scenario is checked against its own.
-            Param::OilTemperatureC => (-80.0, 200.0),
+            Param::OilTemperatureC => (-80.0, super::lubricant::MAX_OIL_TEMPERATURE_C),
             Param::RoughnessRaUm => (0.0, 10.0),
             Param::ViscosityGrade => (2.0, 3200.0),
             Param::DrivenSpeedRpm => (0.0, 1e6),

@@ -16,15 +16,15 @@
 //! - [`stress`]: subsurface stresses under a Hertz line contact with friction.
 //! - [`path`]: everything along the path of contact ([`analyse`] builds the whole result).
 
-pub mod check;
-pub mod config;
+/// The `[lubricant]` types, the built-in oils' data and their checks (configuration data).
+pub use crate::config::lubricant as config;
 pub mod film;
 pub mod friction;
 pub mod oil;
 pub mod path;
 pub mod stress;
 
-pub use check::validate_config;
+pub use crate::config::lubricant::validate_config;
 pub use config::BaseOil;
 pub use config::{
     commented_toml, gear_extra_toml, material_extra_toml, wear_extra_toml, FrictionLaw,

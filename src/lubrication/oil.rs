@@ -1,26 +1,10 @@
 //! The oil: viscosity at temperature (ASTM D341, Walther), density, the pressure-viscosity
 //! and temperature-viscosity coefficients, and the built-in table of common gear oils.
 
-pub use super::config::BaseOil;
-use super::config::LubricantConfig;
-use crate::error::{check_range, Error, Result};
+use crate::config::lubricant::LubricantConfig;
+pub use crate::config::lubricant::{BaseOil, OilData, BUILT_IN_OILS, ISO_VG_GRADES};
+use crate::error::Result;
 use serde::Serialize;
-
-/// One built-in oil: name, base, nu40 and nu100 (mm^2/s), density at 15 degC (kg/m^3).
-/// Typical values of the grade (mineral: viscosity index about 95; PAO: about 145), not one
-/// product's data sheet: give `nu40_mm2_s`, `nu100_mm2_s` for a real oil.
-pub const BUILT_IN_OILS: [(&str, BaseOil, f64, f64, f64); 5] = [
-    ("mineral-vg100", BaseOil::Mineral, 100.0, 11.1, 880.0),
-    ("mineral-vg150", BaseOil::Mineral, 150.0, 14.5, 885.0),
-    ("mineral-vg220", BaseOil::Mineral, 220.0, 19.0, 890.0),
-    ("mineral-vg320", BaseOil::Mineral, 320.0, 24.0, 895.0),
-    ("pao-vg150", BaseOil::Pao, 150.0, 19.5, 850.0),
-];
-
-/// The ISO 3448 viscosity grades (nu40 midpoints, mm^2/s).
-pub const ISO_VG_GRADES: [u32; 20] = [
-    2, 3, 5, 7, 10, 15, 22, 32, 46, 68, 100, 150, 220, 320, 460, 680, 1000, 1500, 2200, 3200,
-];
 
 /// Thermal expansion coefficient of the density, 1/K (`rho(T) = rho15 [1 - a (T - 15)]`; a
 /// typical value for mineral and PAO gear oils, ASTM D1250's tables give 6e-4 to 7e-4).
@@ -55,111 +39,29 @@ pub struct Oil {
 }
 
 impl Oil {
-    /// Resolve `[lubricant]` (see [`LubricantConfig`] for the order). Errors name the key.
+    /// Resolve `[lubricant]` (see [`LubricantConfig`] for the order): the oil's data
+    /// ([`OilData::from_config`], which checks every key and names it) and its Walther
+    /// constants.
     pub fn from_config(l: &LubricantConfig) -> Result<Oil> {
-        let (name, base, nu40, nu100, rho) = Self::pick(l)?;
-        let base = l.base.unwrap_or(base);
-        check_range("lubricant.nu40_mm2_s", nu40, 2.0, 10_000.0)?;
-        check_range("lubricant.nu100_mm2_s", nu100, 1.0, 2_000.0)?;
-        if nu100 >= nu40 {
-            return Err(Error::invalid(
-                "lubricant.nu100_mm2_s",
-                nu100,
-                format!("< nu40_mm2_s ({nu40}): the viscosity falls with temperature"),
-            ));
-        }
-        let rho = l.density_15c_kg_per_m3.unwrap_or(rho);
-        check_range("lubricant.density_15c_kg_per_m3", rho, 500.0, 2000.0)?;
-        let alpha = match l.pressure_viscosity_per_gpa {
-            Some(a) => {
-                Some(check_range("lubricant.pressure_viscosity_per_gpa", a, 1.0, 60.0)? * 1e-9)
-            }
-            None => None,
-        };
-        let (k_def, pour_def, xl_def) = match base {
-            BaseOil::Mineral => (0.13, -9.0, 1.0),
-            BaseOil::Pao => (0.15, -45.0, 0.8),
-        };
-        let k = l.thermal_conductivity_w_per_m_k.unwrap_or(k_def);
-        check_range("lubricant.thermal_conductivity_w_per_m_k", k, 0.01, 1.0)?;
-        let pour = l.pour_point_c.unwrap_or(pour_def);
-        check_range("lubricant.pour_point_c", pour, -80.0, 60.0)?;
-        let y = |nu: f64| (nu + 0.7).log10().log10();
-        let (t40, t100) = ((40.0 + KELVIN).log10(), (100.0 + KELVIN).log10());
-        let b = (y(nu40) - y(nu100)) / (t100 - t40);
-        Ok(Oil {
-            name,
-            base,
-            nu40_mm2_s: nu40,
-            nu100_mm2_s: nu100,
-            density_15c_kg_per_m3: rho,
-            pressure_viscosity_user_per_pa: alpha,
-            thermal_conductivity_w_per_m_k: k,
-            pour_point_c: pour,
-            lubricant_factor: l.lubricant_factor.unwrap_or(xl_def),
-            walther: (y(nu40) + b * t40, b),
-        })
+        Ok(Self::from_data(OilData::from_config(l)?))
     }
 
-    /// The oil named by `[lubricant]`: (name, base, nu40, nu100, rho15).
-    fn pick(l: &LubricantConfig) -> Result<(String, BaseOil, f64, f64, f64)> {
-        let base = l.base.unwrap_or(BaseOil::Mineral);
-        match (l.nu40_mm2_s, l.nu100_mm2_s) {
-            (Some(a), Some(b)) => {
-                let rho = if base == BaseOil::Pao { 850.0 } else { 880.0 };
-                return Ok(("user".into(), base, a, b, rho));
-            }
-            (Some(_), None) | (None, Some(_)) => {
-                let missing = if l.nu40_mm2_s.is_none() {
-                    "nu40_mm2_s"
-                } else {
-                    "nu100_mm2_s"
-                };
-                return Err(Error::invalid(
-                    format!("lubricant.{missing}"),
-                    "missing",
-                    "both nu40_mm2_s and nu100_mm2_s (mm^2/s), or a viscosity_grade or oil",
-                ));
-            }
-            (None, None) => {}
-        }
-        let found = |name: &str| BUILT_IN_OILS.iter().find(|o| o.0 == name);
-        if let Some(vg) = l.viscosity_grade {
-            if !ISO_VG_GRADES.contains(&vg) {
-                return Err(Error::invalid(
-                    "lubricant.viscosity_grade",
-                    vg,
-                    format!("an ISO 3448 grade: {ISO_VG_GRADES:?}"),
-                ));
-            }
-            let name = format!("{}-vg{vg}", base.name());
-            return match found(&name) {
-                Some(o) => Ok((o.0.into(), o.1, o.2, o.3, o.4)),
-                None => Err(Error::invalid(
-                    "lubricant.viscosity_grade",
-                    vg,
-                    format!(
-                        "a grade of the built-in {} oils ({}), or give nu40_mm2_s and nu100_mm2_s",
-                        base.name(),
-                        built_in_names()
-                    ),
-                )),
-            };
-        }
-        match &l.oil {
-            Some(n) => match found(n) {
-                Some(o) => Ok((o.0.into(), o.1, o.2, o.3, o.4)),
-                None => Err(Error::invalid(
-                    "lubricant.oil",
-                    format!("\"{n}\""),
-                    format!("a built-in oil: {}", built_in_names()),
-                )),
-            },
-            None => Err(Error::invalid(
-                "lubricant",
-                "no oil",
-                "one of: oil (a built-in name), viscosity_grade, or nu40_mm2_s with nu100_mm2_s",
-            )),
+    /// The oil of resolved data: the Walther constants from its two viscosities.
+    pub fn from_data(d: OilData) -> Oil {
+        let y = |nu: f64| (nu + 0.7).log10().log10();
+        let (t40, t100) = ((40.0 + KELVIN).log10(), (100.0 + KELVIN).log10());
+        let b = (y(d.nu40_mm2_s) - y(d.nu100_mm2_s)) / (t100 - t40);
+        Oil {
+            name: d.name,
+            base: d.base,
+            nu40_mm2_s: d.nu40_mm2_s,
+            nu100_mm2_s: d.nu100_mm2_s,
+            density_15c_kg_per_m3: d.density_15c_kg_per_m3,
+            pressure_viscosity_user_per_pa: d.pressure_viscosity_user_per_pa,
+            thermal_conductivity_w_per_m_k: d.thermal_conductivity_w_per_m_k,
+            pour_point_c: d.pour_point_c,
+            lubricant_factor: d.lubricant_factor,
+            walther: (y(d.nu40_mm2_s) + b * t40, b),
         }
     }
 
@@ -208,12 +110,4 @@ impl Oil {
         };
         scale * a38 * (1.0 + 516.0 / (t_c + KELVIN)) / (1.0 + 516.0 / 311.0)
     }
-}
-
-fn built_in_names() -> String {
-    BUILT_IN_OILS
-        .iter()
-        .map(|o| o.0)
-        .collect::<Vec<_>>()
-        .join(", ")
 }

@@ -8,12 +8,14 @@
 //! exact for the sampled load and first order in `1/M` where the load jumps (pairs entering
 //! and leaving). A user checks the convergence by doubling `--samples`; a test does.
 
-use super::config::{roughness_m, FrictionLaw, STEEL_DENSITY_KG_PER_M3};
-use super::config::{STEEL_SPECIFIC_HEAT_J_PER_KG_K, STEEL_THERMAL_CONDUCTIVITY_W_PER_M_K};
 use super::film::{composite_roughness_m, film, Film, LineContact};
 use super::friction;
 use super::oil::Oil;
 use super::stress::{max_stress, MaxStress};
+use crate::config::lubricant::{roughness_m, FrictionLaw, STEEL_DENSITY_KG_PER_M3};
+use crate::config::lubricant::{
+    STEEL_SPECIFIC_HEAT_J_PER_KG_K, STEEL_THERMAL_CONDUCTIVITY_W_PER_M_K,
+};
 use crate::config::Config;
 use crate::contact::{ContactAnalysis, MeshContact};
 use crate::error::{Error, Result};

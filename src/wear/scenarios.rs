@@ -168,7 +168,7 @@ impl Scenario {
         let mut c = config.clone();
         if let Some(ra) = self.roughness_ra_um {
             for g in [&mut c.gear.driving, &mut c.gear.driven] {
-                let (ra0, rq0) = crate::lubrication::config::roughness_m(g);
+                let (ra0, rq0) = crate::config::lubricant::roughness_m(g);
                 g.roughness_rq_um = g.roughness_rq_um.map(|_| ra * (rq0 / ra0));
                 g.roughness_ra_um = Some(ra);
             }
@@ -578,7 +578,7 @@ impl ScenarioSpec {
         };
         if let (Some(t), Some(l)) = (oil_t, sc.config(config)?.lubricant.as_ref()) {
             let pour = crate::lubrication::Oil::from_config(l)?.pour_point_c;
-            let max = crate::lubrication::config::MAX_OIL_TEMPERATURE_C;
+            let max = crate::config::lubricant::MAX_OIL_TEMPERATURE_C;
             if !(t >= pour && t <= max) {
                 return Err(out_of_range(
                     "oil_temperature_c",

@@ -164,7 +164,7 @@ pub fn roughness_m(gc: &GearConfig) -> (f64, f64) {
     (ra, rq)
 }
 
-pub(super) fn validate_material(m: &MaterialConfig) -> Result<()> {
+fn validate_material(m: &MaterialConfig) -> Result<()> {
     for (key, v, hi) in [
         (
             "thermal_conductivity_w_per_m_k",
@@ -189,7 +189,7 @@ pub(super) fn validate_material(m: &MaterialConfig) -> Result<()> {
     Ok(())
 }
 
-pub(super) fn validate_wear_law(w: &WearConfig, lubricated: bool) -> Result<()> {
+fn validate_wear_law(w: &WearConfig, lubricated: bool) -> Result<()> {
     if w.law == WearLawName::Lambda && !lubricated {
         return Err(Error::invalid(
             "wear.law",
@@ -329,4 +329,230 @@ pub fn commented_toml(c: &Config) -> String {
             format!("\n[lubricant]\n# The oil of the lubricated contact (docs/config.md).\n{body}")
         }
     }
+}
+
+// The built-in oils (data; `crate::lubrication::oil` computes with them).
+
+/// One built-in oil: name, base, nu40 and nu100 (mm^2/s), density at 15 degC (kg/m^3).
+/// Typical values of the grade (mineral: viscosity index about 95; PAO: about 145), not one
+/// product's data sheet: give `nu40_mm2_s`, `nu100_mm2_s` for a real oil.
+pub const BUILT_IN_OILS: [(&str, BaseOil, f64, f64, f64); 5] = [
+    ("mineral-vg100", BaseOil::Mineral, 100.0, 11.1, 880.0),
+    ("mineral-vg150", BaseOil::Mineral, 150.0, 14.5, 885.0),
+    ("mineral-vg220", BaseOil::Mineral, 220.0, 19.0, 890.0),
+    ("mineral-vg320", BaseOil::Mineral, 320.0, 24.0, 895.0),
+    ("pao-vg150", BaseOil::Pao, 150.0, 19.5, 850.0),
+];
+
+/// The ISO 3448 viscosity grades (nu40 midpoints, mm^2/s).
+pub const ISO_VG_GRADES: [u32; 20] = [
+    2, 3, 5, 7, 10, 15, 22, 32, 46, 68, 100, 150, 220, 320, 460, 680, 1000, 1500, 2200, 3200,
+];
+
+/// The data of the configured oil, resolved from `[lubricant]` and the built-in table and
+/// checked: what `crate::lubrication::Oil` computes its viscosity law from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OilData {
+    /// Name (the built-in name, or `user`).
+    pub name: String,
+    /// Base oil.
+    pub base: BaseOil,
+    /// Kinematic viscosity at 40 degC, mm^2/s.
+    pub nu40_mm2_s: f64,
+    /// Kinematic viscosity at 100 degC, mm^2/s.
+    pub nu100_mm2_s: f64,
+    /// Density at 15 degC, kg/m^3.
+    pub density_15c_kg_per_m3: f64,
+    /// User pressure-viscosity coefficient, 1/Pa (`None`: the correlation).
+    pub pressure_viscosity_user_per_pa: Option<f64>,
+    /// Thermal conductivity, W/(m K).
+    pub thermal_conductivity_w_per_m_k: f64,
+    /// Pour point, degC.
+    pub pour_point_c: f64,
+    /// Lubricant factor X_L of the friction correlations.
+    pub lubricant_factor: f64,
+}
+
+impl OilData {
+    /// Resolve `[lubricant]` (see [`LubricantConfig`] for the order). Errors name the key.
+    pub fn from_config(l: &LubricantConfig) -> Result<OilData> {
+        let (name, base, nu40, nu100, rho) = Self::pick(l)?;
+        let base = l.base.unwrap_or(base);
+        check_range("lubricant.nu40_mm2_s", nu40, 2.0, 10_000.0)?;
+        check_range("lubricant.nu100_mm2_s", nu100, 1.0, 2_000.0)?;
+        if nu100 >= nu40 {
+            return Err(Error::invalid(
+                "lubricant.nu100_mm2_s",
+                nu100,
+                format!("< nu40_mm2_s ({nu40}): the viscosity falls with temperature"),
+            ));
+        }
+        let rho = l.density_15c_kg_per_m3.unwrap_or(rho);
+        check_range("lubricant.density_15c_kg_per_m3", rho, 500.0, 2000.0)?;
+        let alpha = match l.pressure_viscosity_per_gpa {
+            Some(a) => {
+                Some(check_range("lubricant.pressure_viscosity_per_gpa", a, 1.0, 60.0)? * 1e-9)
+            }
+            None => None,
+        };
+        let (k_def, pour_def, xl_def) = match base {
+            BaseOil::Mineral => (0.13, -9.0, 1.0),
+            BaseOil::Pao => (0.15, -45.0, 0.8),
+        };
+        let k = l.thermal_conductivity_w_per_m_k.unwrap_or(k_def);
+        check_range("lubricant.thermal_conductivity_w_per_m_k", k, 0.01, 1.0)?;
+        let pour = l.pour_point_c.unwrap_or(pour_def);
+        check_range("lubricant.pour_point_c", pour, -80.0, 60.0)?;
+        Ok(OilData {
+            name,
+            base,
+            nu40_mm2_s: nu40,
+            nu100_mm2_s: nu100,
+            density_15c_kg_per_m3: rho,
+            pressure_viscosity_user_per_pa: alpha,
+            thermal_conductivity_w_per_m_k: k,
+            pour_point_c: pour,
+            lubricant_factor: l.lubricant_factor.unwrap_or(xl_def),
+        })
+    }
+
+    /// The oil named by `[lubricant]`: (name, base, nu40, nu100, rho15).
+    fn pick(l: &LubricantConfig) -> Result<(String, BaseOil, f64, f64, f64)> {
+        let base = l.base.unwrap_or(BaseOil::Mineral);
+        match (l.nu40_mm2_s, l.nu100_mm2_s) {
+            (Some(a), Some(b)) => {
+                let rho = if base == BaseOil::Pao { 850.0 } else { 880.0 };
+                return Ok(("user".into(), base, a, b, rho));
+            }
+            (Some(_), None) | (None, Some(_)) => {
+                let missing = if l.nu40_mm2_s.is_none() {
+                    "nu40_mm2_s"
+                } else {
+                    "nu100_mm2_s"
+                };
+                return Err(Error::invalid(
+                    format!("lubricant.{missing}"),
+                    "missing",
+                    "both nu40_mm2_s and nu100_mm2_s (mm^2/s), or a viscosity_grade or oil",
+                ));
+            }
+            (None, None) => {}
+        }
+        let found = |name: &str| BUILT_IN_OILS.iter().find(|o| o.0 == name);
+        if let Some(vg) = l.viscosity_grade {
+            if !ISO_VG_GRADES.contains(&vg) {
+                return Err(Error::invalid(
+                    "lubricant.viscosity_grade",
+                    vg,
+                    format!("an ISO 3448 grade: {ISO_VG_GRADES:?}"),
+                ));
+            }
+            let name = format!("{}-vg{vg}", base.name());
+            return match found(&name) {
+                Some(o) => Ok((o.0.into(), o.1, o.2, o.3, o.4)),
+                None => Err(Error::invalid(
+                    "lubricant.viscosity_grade",
+                    vg,
+                    format!(
+                        "a grade of the built-in {} oils ({}), or give nu40_mm2_s and nu100_mm2_s",
+                        base.name(),
+                        built_in_names()
+                    ),
+                )),
+            };
+        }
+        match &l.oil {
+            Some(n) => match found(n) {
+                Some(o) => Ok((o.0.into(), o.1, o.2, o.3, o.4)),
+                None => Err(Error::invalid(
+                    "lubricant.oil",
+                    format!("\"{n}\""),
+                    format!("a built-in oil: {}", built_in_names()),
+                )),
+            },
+            None => Err(Error::invalid(
+                "lubricant",
+                "no oil",
+                "one of: oil (a built-in name), viscosity_grade, or nu40_mm2_s with nu100_mm2_s",
+            )),
+        }
+    }
+}
+
+fn built_in_names() -> String {
+    BUILT_IN_OILS
+        .iter()
+        .map(|o| o.0)
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Check the lubrication keys of the whole configuration (called by
+/// [`crate::config::Config::validate`]): ranges always; the oil, a positive roughness and the
+/// temperature range when `[lubricant]` is there; `[lubricant]` when `[wear] law = "lambda"`.
+pub fn validate_config(c: &Config) -> Result<()> {
+    for (name, gc) in [("driving", &c.gear.driving), ("driven", &c.gear.driven)] {
+        for (key, v) in [
+            ("roughness_ra_um", gc.roughness_ra_um),
+            ("roughness_rq_um", gc.roughness_rq_um),
+        ] {
+            if let Some(v) = v {
+                let field = format!("gear.{name}.{key}");
+                check_range(&field, v, 0.0, 10.0)?;
+                if v == 0.0 && (c.lubricant.is_some() || c.wear.law == WearLawName::Lambda) {
+                    return Err(Error::invalid(
+                        field,
+                        v,
+                        "(0, 10] um with [lubricant] (lambda = h_min / roughness)",
+                    ));
+                }
+            }
+        }
+    }
+    validate_material(&c.material)?;
+    validate_wear_law(&c.wear, c.lubricant.is_some())?;
+    if let Some(l) = &c.lubricant {
+        let oil = OilData::from_config(l)?;
+        check_range(
+            "lubricant.oil_temperature_c",
+            l.oil_temperature_c,
+            oil.pour_point_c,
+            MAX_OIL_TEMPERATURE_C,
+        )
+        .map_err(|_| {
+            Error::invalid(
+                "lubricant.oil_temperature_c",
+                l.oil_temperature_c,
+                format!(
+                    "[{} (the pour point), {MAX_OIL_TEMPERATURE_C}] degC",
+                    oil.pour_point_c
+                ),
+            )
+        })?;
+        let opt = |k: &str, v: Option<f64>, lo: f64, hi: f64| -> Result<()> {
+            if let Some(v) = v {
+                check_range(&format!("lubricant.{k}"), v, lo, hi)?;
+            }
+            Ok(())
+        };
+        opt("bulk_temperature_c", l.bulk_temperature_c, -60.0, 400.0)?;
+        opt(
+            "scuffing_temperature_c",
+            l.scuffing_temperature_c,
+            0.0,
+            1000.0,
+        )?;
+        opt("lubricant_factor", l.lubricant_factor, 0.1, 5.0)?;
+        opt("friction_coefficient", l.friction_coefficient, 0.0, 1.0)?;
+        opt("boundary_friction", l.boundary_friction, 0.0, 1.0)?;
+        opt("full_film_friction", l.full_film_friction, 0.0, 1.0)?;
+        if l.friction == FrictionLaw::Constant && l.friction_coefficient.is_none() {
+            return Err(Error::invalid(
+                "lubricant.friction_coefficient",
+                "missing",
+                "a coefficient in [0, 1] (required with friction = \"constant\")",
+            ));
+        }
+    }
+    Ok(())
 }
