@@ -4,10 +4,13 @@
 //! [`EnsembleSpec`] and the wear model the runner needs. `gearwear ensemble` (fields are flags,
 //! `--load`) and the Python package (keyword arguments, `load`) both go through here.
 
+use crate::backend::select::{select_backend, BackendKind};
+use crate::backend::Backend;
 use crate::config::param::Param;
 use crate::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
 use crate::dynamics::{IntegrationSettings, ModelKind, Precision};
-use crate::ensemble::inputs::{PairwiseWear, ResolvedConfig};
+use crate::ensemble::inputs::{backend_family, PairwiseWear, ResolvedConfig};
+use crate::ensemble::runner::{analysis_classifier, Runner};
 use crate::ensemble::sample::Sample;
 use crate::ensemble::spec::{EnsembleSpec, StiffnessSource};
 use crate::ensemble::sweep::Sweep;
@@ -313,5 +316,69 @@ impl EnsembleOptions {
         };
         spec.validate()?;
         Ok(spec)
+    }
+}
+
+/// An ensemble ready to run, set up the one way both front ends use
+/// ([`EnsembleOptions::prepare`]): its spec, its backend and the wear model.
+pub struct Prepared {
+    /// The spec, every value checked.
+    pub spec: EnsembleSpec,
+    /// Where the batches are integrated.
+    pub backend: Box<dyn Backend + Send + Sync>,
+    /// `cpu` or `gpu` (hashed into the run id).
+    pub family: String,
+    /// Set when `auto` fell back to the CPU.
+    pub warning: Option<String>,
+    /// The resolved configuration as canonical JSON (hashed into the run id).
+    pub canonical: String,
+    /// Wear → stiffness.
+    pub wear_model: Box<dyn WearModel>,
+}
+
+impl EnsembleOptions {
+    /// Check every input, then open the backend and build the spec: the inputs first, so a bad
+    /// value fails before any adapter is opened; without a precision a GPU integrates in f32
+    /// and the CPU in f64 (its reference precision). `name` spells a field as the user wrote it.
+    pub fn prepare(
+        &self,
+        mut r: ResolvedConfig,
+        backend: BackendKind,
+        adapter: Option<&str>,
+        name: FieldName,
+    ) -> Result<Prepared> {
+        let (source, wear_model) = self.source(&mut r, name)?;
+        self.build_spec(&r, source.clone(), Precision::F64, name)?;
+        let (backend, warning) =
+            select_backend(backend, adapter, self.precision.unwrap_or(Precision::F32))?;
+        let family = backend_family(backend.as_ref());
+        let default_precision = if family == "gpu" {
+            Precision::F32
+        } else {
+            Precision::F64
+        };
+        let spec = self.build_spec(&r, source, default_precision, name)?;
+        Ok(Prepared {
+            spec,
+            backend,
+            family,
+            warning,
+            canonical: r.canonical,
+            wear_model,
+        })
+    }
+}
+
+impl Prepared {
+    /// The runner of this ensemble, classifying with the analysis' rules.
+    pub fn runner(&self) -> Runner<'_> {
+        Runner {
+            spec: &self.spec,
+            config: self.canonical.clone(),
+            backend: self.backend.as_ref(),
+            backend_family: self.family.clone(),
+            model: self.wear_model.as_ref(),
+            classify: &analysis_classifier,
+        }
     }
 }

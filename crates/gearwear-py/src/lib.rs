@@ -12,7 +12,7 @@ use gearwear::config::Config;
 use gearwear::dynamics::{ModelKind, Precision};
 use gearwear::ensemble::checkpoint::DirMode;
 use gearwear::ensemble::options::EnsembleOptions;
-use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
+use gearwear::ensemble::runner::{self, RunOptions};
 use gearwear::ensemble::shard::Shard;
 use gearwear::error::Error;
 use gearwear::fourier::FourierSeries;
@@ -1113,30 +1113,9 @@ fn ensemble<'py>(
     };
     let stop: Mutex<Option<PyErr>> = Mutex::new(None);
     let result = py.detach(|| -> Result<_, Error> {
-        let mut r = gearwear::ensemble::inputs::resolve_config(c, o.stiffness.is_none())?;
-        let (source, wear_model) = o.source(&mut r, &kw_name)?;
-        // Inputs first (a bad value fails before any adapter is opened), then the backend.
-        o.build_spec(&r, source.clone(), Precision::F64, &kw_name)?;
-        let (b, warning) = gearwear::backend::select::select_backend(
-            kind,
-            adapter.as_deref(),
-            o.precision.unwrap_or(Precision::F32),
-        )?;
-        let family = gearwear::ensemble::inputs::backend_family(b.as_ref());
-        let default_precision = if family == "gpu" {
-            Precision::F32
-        } else {
-            Precision::F64
-        };
-        let spec = o.build_spec(&r, source, default_precision, &kw_name)?;
-        let runner = Runner {
-            spec: &spec,
-            config: r.canonical.clone(),
-            backend: b.as_ref(),
-            backend_family: family.clone(),
-            model: wear_model.as_ref(),
-            classify: &analysis_classifier,
-        };
+        let r = gearwear::ensemble::inputs::resolve_config(c, o.stiffness.is_none())?;
+        let prepared = o.prepare(r, kind, adapter.as_deref(), &kw_name)?;
+        let runner = prepared.runner();
         let opts = RunOptions {
             out: dir.clone(),
             mode: if resume {
@@ -1173,7 +1152,13 @@ fn ensemble<'py>(
             .summary
             .ok_or_else(|| Error::Inconsistent("run stopped before its last batch".into()))?;
         let columns = read_columns(&dir.join("trajectories.csv"))?;
-        Ok((summary, columns, report.run_id, family, warning))
+        Ok((
+            summary,
+            columns,
+            report.run_id,
+            prepared.family.clone(),
+            prepared.warning.clone(),
+        ))
     });
     let cleanup = || {
         if !keep {

@@ -2,11 +2,11 @@
 //! GPU, sharded over SLURM / Kubernetes arrays, checkpointed and resumable. See docs/cluster.md.
 
 use anyhow::Context;
-use gearwear::backend::Backend;
+use gearwear::backend::select::BackendKind;
 use gearwear::dynamics::Precision;
 use gearwear::ensemble::checkpoint::DirMode;
 use gearwear::ensemble::options::EnsembleOptions;
-use gearwear::ensemble::runner::{self, analysis_classifier, RunOptions, Runner};
+use gearwear::ensemble::runner::{self, RunOptions};
 use gearwear::ensemble::shard::{detect_from_env, ShardOrigin};
 use gearwear::simulation::inputs::flag_name;
 use std::io::IsTerminal;
@@ -157,21 +157,13 @@ fn options(a: &Args, file_series: Option<gearwear::fourier::FourierSeries>) -> E
     }
 }
 
-/// The backend for the flags, with its family (`cpu`/`gpu`) and a warning when `auto` fell back.
-fn make_backend(
-    a: &Args,
-    precision: Precision,
-) -> anyhow::Result<(Box<dyn Backend + Send + Sync>, String, Option<String>)> {
-    gearwear::ensemble::inputs::select(
-        match a.backend {
-            BackendArg::Cpu => "cpu",
-            BackendArg::Gpu => "gpu",
-            BackendArg::Auto => "auto",
-        },
-        a.adapter.as_deref(),
-        precision,
-    )
-    .map_err(Into::into)
+/// The backend kind a `--backend` value names.
+fn backend_kind(b: BackendArg) -> BackendKind {
+    match b {
+        BackendArg::Cpu => BackendKind::Cpu,
+        BackendArg::Gpu => BackendKind::Gpu,
+        BackendArg::Auto => BackendKind::Auto,
+    }
 }
 
 /// Run `gearwear ensemble`.
@@ -180,26 +172,12 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
         Some(p) => Some(gearwear::ensemble::inputs::read_stiffness_file(p)?),
         None => None,
     };
-    let mut r = gearwear::ensemble::inputs::resolve(g.config.as_deref(), file_series.is_none())?;
+    let r = gearwear::ensemble::inputs::resolve(g.config.as_deref(), file_series.is_none())?;
     let o = options(&a, file_series);
-    let dyn_model = o.model_kind(&r);
-    if o.stiffness.is_some() {
-        dyn_model.accept_fourier_file("--stiffness", "--model")?;
-    }
-    let (source, model) = o.source(&mut r, &flag_name)?;
-    // Flags first (a bad flag fails before any adapter is opened), then the backend; without
-    // --precision a GPU integrates in f32 and the CPU in f64 (its reference precision).
-    o.build_spec(&r, source.clone(), Precision::F64, &flag_name)?;
     let (shard, origin) = detect_from_env(a.shard.as_deref(), a.shard_count)?;
-    let (backend, family, warning) = make_backend(&a, a.precision.unwrap_or(Precision::F32))?;
-    let default_precision = if family == "gpu" {
-        Precision::F32
-    } else {
-        Precision::F64
-    };
-    let spec = o.build_spec(&r, source, default_precision, &flag_name)?;
+    let prepared = o.prepare(r, backend_kind(a.backend), a.adapter.as_deref(), &flag_name)?;
     let quiet = a.quiet;
-    if let Some(w) = warning {
+    if let Some(w) = &prepared.warning {
         if !quiet {
             eprintln!("warning: {w}");
         }
@@ -214,14 +192,7 @@ pub fn run(a: Args, g: &super::Global) -> anyhow::Result<()> {
     } else {
         DirMode::Fresh
     };
-    let runner = Runner {
-        spec: &spec,
-        config: r.canonical.clone(),
-        backend: backend.as_ref(),
-        backend_family: family,
-        model: model.as_ref(),
-        classify: &analysis_classifier,
-    };
+    let runner = prepared.runner();
     let opts = RunOptions {
         out: a.out.clone(),
         mode,
