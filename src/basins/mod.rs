@@ -17,6 +17,7 @@
 //! `initial_state` puts them (bearings at their static deflection, shafts untwisted).
 
 pub mod catalogue;
+pub mod command;
 pub mod continuation;
 
 use crate::analysis::{classify, Regime};

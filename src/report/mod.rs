@@ -1,6 +1,7 @@
 //! Reports people can look at: SVG plots and PNG rasters, trajectory and response outputs, and
 //! the studies (reproduce and its sections); their files are written through [`crate::io`].
 
+pub mod basins_out;
 pub mod classify_points;
 pub mod config_toml;
 pub mod duty_dynamic_out;
