@@ -8,4 +8,5 @@ pub mod duty_dynamic_out;
 pub mod response_out;
 pub mod runup_inputs;
 pub mod runup_out;
+pub mod stiffness_out;
 pub mod trajectory;

@@ -7,6 +7,7 @@ use crate::config::Config;
 use crate::error::{Error, Result};
 use crate::fourier::FourierSeries;
 use crate::gear::GearPair;
+use crate::simulation::inputs::FieldName;
 use crate::stiffness::{iso, pair_stiffness, MeshCurve, PairStiffness, ToothWear};
 use crate::wear::WearRun;
 use serde::Serialize;
@@ -102,6 +103,41 @@ pub struct StiffnessReport {
     pub wear: Option<[ToothWear; 2]>,
     /// Quadrature panels used.
     pub panels: usize,
+}
+
+/// `gearwear stiffness` and Python's `stiffness()`: the user's inputs checked in order
+/// (`wear_cycles`, `samples` in [16, 16384], `harmonics` in [1, samples/2 - 1]; `None` takes the
+/// configuration's), naming each as the user spells it (`name`), then [`report`].
+pub fn report_for(
+    mut config: Config,
+    wear_cycles: f64,
+    samples: Option<i64>,
+    harmonics: Option<i64>,
+    name: FieldName,
+) -> Result<StiffnessReport> {
+    crate::wear::check_cycles(&name("wear_cycles"), wear_cycles)?;
+    if let Some(m) = samples {
+        if !(16..=16384).contains(&m) {
+            return Err(Error::invalid(name("samples"), m, "integer in [16, 16384]"));
+        }
+        config.stiffness.samples_per_period = m as usize;
+    }
+    let m = config.stiffness.samples_per_period;
+    let h = match harmonics {
+        Some(h) => usize::try_from(h).map_err(|_| {
+            Error::invalid(
+                name("harmonics"),
+                h,
+                format!(
+                    "integer in [1, samples/2 - 1 = {}]",
+                    (m / 2).saturating_sub(1)
+                ),
+            )
+        })?,
+        None => config.dynamics.harmonics,
+    };
+    check_harmonics(&name("harmonics"), h, m)?;
+    report(&config, wear_cycles, h)
 }
 
 /// Check a harmonics count `h` for a curve of `samples` per period: `1 <= h < samples / 2`;

@@ -266,33 +266,17 @@ fn stiffness<'py>(
     samples: Option<i64>,
     harmonics: Option<i64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut c = config_of(config);
-    gearwear::wear::check_cycles("wear_cycles", wear_cycles).map_err(py_err)?;
-    if let Some(m) = samples {
-        if !(16..=16384).contains(&m) {
-            return Err(py_err(Error::invalid(
-                "samples",
-                m,
-                "integer in [16, 16384]",
-            )));
-        }
-        c.stiffness.samples_per_period = m as usize;
-    }
-    let m = c.stiffness.samples_per_period;
-    let h = match harmonics {
-        Some(h) if h < 0 => {
-            return Err(py_err(Error::invalid(
-                "harmonics",
-                h,
-                format!("integer in [1, samples/2 - 1 = {}]", m / 2 - 1),
-            )))
-        }
-        Some(h) => h as usize,
-        None => c.dynamics.harmonics,
-    };
-    gearwear::study::stiffness_summary::check_harmonics("harmonics", h, m).map_err(py_err)?;
+    let c = config_of(config);
     let mut rep = py
-        .detach(|| gearwear::study::stiffness_summary::report(&c, wear_cycles, h))
+        .detach(|| {
+            gearwear::study::stiffness_summary::report_for(
+                c,
+                wear_cycles,
+                samples,
+                harmonics,
+                &kw_name,
+            )
+        })
         .map_err(py_err)?;
     let samples = std::mem::take(&mut rep.summary.samples);
     let fourier = rep.summary.fourier.clone();
