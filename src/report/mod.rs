@@ -4,6 +4,7 @@
 pub mod basins_out;
 pub mod classify_points;
 pub mod config_toml;
+pub mod contact_out;
 pub mod duty_dynamic_out;
 pub mod response_out;
 pub mod runup_inputs;

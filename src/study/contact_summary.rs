@@ -4,8 +4,9 @@
 
 use crate::config::Config;
 use crate::contact::{ContactAnalysis, MeshContact, PressurePoint};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::gear::backlash;
+use crate::simulation::inputs::FieldName;
 use crate::stiffness::ToothWear;
 use crate::wear::{run_history, tooth_wear};
 use serde::Serialize;
@@ -23,6 +24,65 @@ pub fn analyse(
     let a = mc.analyse(mc.pair.normal_force_n)?;
     let s = summary(&mc, &a, config, wear_cycles)?;
     Ok((mc, a, s))
+}
+
+/// A `gearwear contact` run: the analyses of each wear state computed (the requested one, and
+/// for the plots a few on the way to it), which of them was requested, and its summary.
+pub struct ContactRun {
+    /// `(wear cycles, mesh, analysis)` of every state computed, in cycle order.
+    pub analyses: Vec<(f64, MeshContact, ContactAnalysis)>,
+    /// The index of the requested state in `analyses`.
+    pub pick: usize,
+    /// The requested state's summary.
+    pub summary: ContactSummary,
+}
+
+/// `gearwear contact` and Python's `contact()`: the user's inputs checked in order (`torque_nm`
+/// in [1e-6, 1e7] N m, the range of `operating.torque_nm`; `wear_cycles`; `samples` in
+/// [16, 16384]; `None` takes the configuration's), naming each as the user spells it (`name`),
+/// then the analysis at the requested wear state; with `with_states` also at 0, 1/4, 1/2 of it
+/// (or the study's Table 3 states when unworn), for the plots of the wear's effect.
+pub fn run_for(
+    mut config: Config,
+    torque_nm: Option<f64>,
+    wear_cycles: f64,
+    samples: Option<i64>,
+    with_states: bool,
+    name: FieldName,
+) -> Result<ContactRun> {
+    if let Some(t) = torque_nm {
+        crate::error::check_range(&name("torque_nm"), t, 1e-6, 1e7)?;
+        config.operating.torque_nm = t;
+    }
+    let n = crate::wear::check_cycles(&name("wear_cycles"), wear_cycles)?;
+    let m = samples.unwrap_or(config.stiffness.samples_per_period as i64);
+    if !(16..=16384).contains(&m) {
+        return Err(Error::invalid(name("samples"), m, "integer in [16, 16384]"));
+    }
+    let states: Vec<f64> = match (with_states, n > 0.0) {
+        (false, _) => vec![n],
+        (true, true) => vec![0.0, 0.25 * n, 0.5 * n, n],
+        (true, false) => crate::wear::STUDY_TABLE3.iter().map(|r| r.0).collect(),
+    };
+    let worn = wear_states(&config, &states)?;
+    let pick = states.iter().position(|&c| c == n).unwrap_or(0);
+    let analyses = states
+        .iter()
+        .zip(&worn)
+        .map(|(&c, w)| -> Result<_> {
+            let wr = w.as_ref().map(|w| [&w[0], &w[1]]);
+            let mc = MeshContact::new(&config, wr, m as usize)?;
+            let a = mc.analyse(mc.pair.normal_force_n)?;
+            Ok((c, mc, a))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let (_, mc, a) = &analyses[pick];
+    let summary = summary(mc, a, &config, n)?;
+    Ok(ContactRun {
+        analyses,
+        pick,
+        summary,
+    })
 }
 
 /// A point of the Hertz pressure along the path of contact (user units).

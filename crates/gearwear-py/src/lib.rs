@@ -706,9 +706,9 @@ fn arr2_padded<'py>(py: Python<'py>, rows: &[Vec<f64>]) -> PyResult<Bound<'py, P
     Ok(a.into_pyarray(py).into_any())
 }
 
-/// Loaded tooth contact over one mesh period at the configured torque (or ``torque_nm``, N m),
-/// with the configured profile modifications and, after ``wear_cycles`` (0: unworn), wear as a
-/// deviation of the flanks (``gearwear contact``). ``samples``: mesh positions per period
+/// Loaded tooth contact over one mesh period at the configured torque (or ``torque_nm``, N m,
+/// in [1e-6, 1e7] as for the CLI), with the configured profile modifications and, after
+/// ``wear_cycles`` (0: unworn), wear as a deviation of the flanks (``gearwear contact``). ``samples``: mesh positions per period
 /// (default ``stiffness.samples_per_period``).
 ///
 /// Returns the dict of ``gearwear contact --json`` with its per-position lists as float64
@@ -727,23 +727,20 @@ fn contact<'py>(
     wear_cycles: f64,
     samples: Option<i64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let mut c = config_of(config);
-    if let Some(t) = torque_nm {
-        gearwear::error::check_positive("torque_nm", t).map_err(py_err)?;
-        c.operating.torque_nm = t;
-    }
-    let n = gearwear::wear::check_cycles("wear_cycles", wear_cycles).map_err(py_err)?;
-    let m = samples.unwrap_or(c.stiffness.samples_per_period as i64);
-    if !(16..=16384).contains(&m) {
-        return Err(py_err(Error::invalid(
-            "samples",
-            m,
-            "integer in [16, 16384]",
-        )));
-    }
-    let (_, _, out) = py
-        .detach(|| gearwear::study::contact_summary::analyse(&c, n, m as usize))
-        .map_err(py_err)?;
+    let c = config_of(config);
+    let out = py
+        .detach(|| {
+            gearwear::study::contact_summary::run_for(
+                c,
+                torque_nm,
+                wear_cycles,
+                samples,
+                false,
+                &kw_name,
+            )
+        })
+        .map_err(py_err)?
+        .summary;
     let d = to_py(py, &out)?.cast_into::<PyDict>()?;
     d.set_item("ste_um", arr1(py, out.ste_um))?;
     d.set_item("kinematic_te_um", arr1(py, out.kinematic_te_um))?;
