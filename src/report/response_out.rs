@@ -2,10 +2,14 @@
 //! 4 significant digits), the jumps in words, the hysteresis bands that have width, and the
 //! plot of both branches with the jumps marked.
 
+use crate::error::Result;
+use crate::io::csv::{Cell, CsvTable};
 use crate::io::text::{sig, sig_keep, table};
 use crate::plot::{Marker, Plot};
+use crate::response::inputs::ResponseRun;
 use crate::response::{Direction, Jump, ResponseResult, ResponseStep, SweptParam};
 use std::fmt::Write as _;
+use std::path::Path;
 
 /// Significant digits of the tables.
 pub const TABLE_DIGITS: usize = 4;
@@ -221,4 +225,105 @@ pub fn response_plot(r: &ResponseResult, chains: &[String]) -> Plot {
         plot = plot.markers("jumps (RMS)", jumps, Marker::Triangle, (0, 0, 0));
     }
     plot
+}
+
+impl ResponseRun {
+    /// Each chain's label in the plot and the text ([`chain_label`]).
+    pub fn labels(&self) -> Vec<String> {
+        let cycles = &self.cycles;
+        self.loads
+            .iter()
+            .flat_map(|&l| cycles.iter().map(move |&n| chain_label(l, n)))
+            .collect()
+    }
+
+    /// The text `gearwear response` prints ([`response_text`]).
+    pub fn text(&self) -> String {
+        response_text(
+            &self.result,
+            &self.labels(),
+            &self.spec.model.to_string(),
+            &self.backend,
+        )
+    }
+
+    /// The JSON of `response.json` and `--json`: the keys: `steps` (with the swept name as the value's key), `jumps`,
+    /// `hysteresis`, the parameters.
+    pub fn json(&self) -> Result<serde_json::Value> {
+        let (r, spec, model) = (&self.result, &self.spec, self.spec.model);
+        let chains = self.chain_names();
+        let name = spec.param.name();
+        let mut steps = Vec::new();
+        for s in &r.steps {
+            let mut v = serde_json::to_value(s).map_err(json_err)?;
+            if let Some(o) = v.as_object_mut() {
+                if let Some(x) = o.remove("value") {
+                    o.insert(name.to_string(), x);
+                }
+            }
+            steps.push(v);
+        }
+        let p = &spec.chains[0];
+        Ok(serde_json::json!({
+            "format": crate::version::RESPONSE_FORMAT,
+            "parameter": name,
+            "model": model.to_string(),
+            "chains": chains,
+            "steps": steps,
+            "jumps": serde_json::to_value(&r.jumps).map_err(json_err)?,
+            "hysteresis": serde_json::to_value(&r.hysteresis).map_err(json_err)?,
+            "periods_per_value": spec.settings.periods,
+            "transient_per_value": spec.settings.transient,
+            "series_samples_per_period": spec.settings.series_samples_per_period,
+            "steps_per_period": spec.settings.steps_per_period,
+            "damping": p.damping,
+            "fh": p.fh,
+            "backlash": p.backlash,
+            "omega": p.omega,
+        }))
+    }
+
+    /// Write `response.csv`, `response.json` and `response.svg` into `dir`.
+    pub fn write(&self, dir: &Path) -> Result<()> {
+        let (r, json, chains) = (&self.result, self.json()?, self.labels());
+        let name = r.parameter.name();
+        let mut csv = CsvTable::new(&[
+            name,
+            "direction",
+            "chain",
+            "mean",
+            "rms",
+            "peak_to_peak",
+            "dynamic_factor",
+            "contact_loss_fraction",
+            "back_contact_fraction",
+            "class",
+            "period",
+        ]);
+        for s in &r.steps {
+            csv.push(vec![
+                Cell::Num(s.value),
+                Cell::Text(format!("{:?}", s.direction).to_lowercase()),
+                Cell::Int(s.chain as i64),
+                Cell::Num(s.mean),
+                Cell::Num(s.rms),
+                Cell::Num(s.peak_to_peak),
+                Cell::Num(s.dynamic_factor),
+                Cell::Num(s.contact_loss_fraction),
+                Cell::Num(s.back_contact_fraction),
+                Cell::Text(s.class.clone()),
+                s.period
+                    .map_or(Cell::Text(String::new()), |p| Cell::Int(p as i64)),
+            ]);
+        }
+        csv.write(&dir.join("response.csv"))?;
+        crate::io::write_json_atomic(&dir.join("response.json"), &json)?;
+        let plot = response_plot(r, &chains);
+        plot.save_svg(&dir.join("response.svg"))?;
+        Ok(())
+    }
+}
+
+fn json_err(e: serde_json::Error) -> crate::error::Error {
+    crate::error::Error::Numerical(format!("response JSON: {e}"))
 }

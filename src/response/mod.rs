@@ -19,6 +19,7 @@
 //! a smooth response between samples is underestimated by at most `1 - cos(pi / ssp)`
 //! (0.12 % at 64 samples per period, the default).
 
+pub mod inputs;
 pub mod runup;
 pub mod runup_profile;
 
