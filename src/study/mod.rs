@@ -10,6 +10,7 @@ pub mod duty_cycle_study;
 pub mod dynamic_wear_study;
 pub mod lubricated_study;
 pub mod mdof_study;
+pub mod nondim_command;
 pub mod pairwise_study;
 pub mod reproduce;
 pub mod stiffness_summary;
