@@ -13,6 +13,7 @@ use crate::io::csv::{Cell, CsvTable};
 use crate::plot::Plot;
 use crate::simulation::{Convergence, Simulation};
 use serde::Serialize;
+use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Re-integrate `periods` mesh periods from Poincaré point `start` (a whole state at phase 0)
@@ -370,5 +371,56 @@ impl Simulation {
         crate::io::write_json_atomic(&json, &self.summary())?;
         files.push(json);
         Ok(files)
+    }
+}
+
+impl Simulation {
+    /// The text `gearwear simulate` prints: the class and its evidence, the Lyapunov exponent,
+    /// the 0-1 statistic, the dominant frequency, the Floquet multipliers of a periodic orbit,
+    /// the stiffness, and the `2S` comparison when it was run.
+    pub fn text(&self) -> String {
+        let mut t = String::new();
+        let c = &self.analysis.classification;
+        let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:+.5}"));
+        let _ = writeln!(t, "class: {}", c.label());
+        let _ = writeln!(t, "lyapunov_per_period: {}", fmt(c.lyapunov_per_period));
+        let _ = writeln!(t, "lyapunov_per_tau: {}", fmt(c.lyapunov_per_tau));
+        let _ = writeln!(t, "zero_one_k: {}", fmt(c.zero_one_k));
+        let _ = writeln!(
+            t,
+            "dominant_frequency_ratio: {}",
+            fmt(c.dominant_frequency_ratio)
+        );
+        if let Some(f) = &self.analysis.floquet {
+            let mults: Vec<String> = f
+                .multipliers
+                .iter()
+                .map(|z| format!("{:+.5}{:+.5}i", z[0], z[1]))
+                .collect();
+            let moduli: Vec<String> = f.moduli.iter().map(|m| format!("{m:.5}")).collect();
+            let _ = writeln!(
+                t,
+                "floquet_multipliers: {} (moduli {})",
+                mults.join(", "),
+                moduli.join(", ")
+            );
+        }
+        let _ = writeln!(t, "evidence: {}", c.reason);
+        let _ = writeln!(t, "stiffness: {}", self.spec.stiffness.label);
+        if let Some(cv) = &self.convergence {
+            let _ = writeln!(
+                t,
+                "convergence: S = {} -> {}, 2S = {} -> {} ({}{})",
+                cv.steps_per_period,
+                cv.class,
+                cv.steps_per_period_doubled,
+                cv.class_doubled,
+                if cv.unchanged { "unchanged" } else { "CHANGED" },
+                cv.poincare_difference.map_or(String::new(), |d| format!(
+                    ", Poincaré points differ by {d:.2e}"
+                ))
+            );
+        }
+        t
     }
 }

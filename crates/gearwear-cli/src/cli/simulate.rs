@@ -84,13 +84,8 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
         None => None,
     };
     let config = Config::load(g.config.as_deref())?;
-    let model = args.model.unwrap_or(config.dynamics.model);
-    if args.stiffness.is_some() {
-        model.accept_fourier_file("--stiffness", "--model")?;
-    }
-    if args.stiffness.is_some() && args.wear_cycles.is_some() {
-        anyhow::bail!("--stiffness FILE and --wear-cycles N exclude each other (a file's stiffness has no wear model)")
-    }
+    // The inputs are checked once, by the library (the model's refusal of a Fourier file, a
+    // file together with --wear-cycles).
     let stiffness = match &args.stiffness {
         Some(file) => StiffnessInput::from_file(file)?,
         None => StiffnessInput::Gear,
@@ -125,43 +120,6 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&summary)?);
         return Ok(());
     }
-    let c = &sim.analysis.classification;
-    let fmt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:+.5}"));
-    println!("class: {}", c.label());
-    println!("lyapunov_per_period: {}", fmt(c.lyapunov_per_period));
-    println!("lyapunov_per_tau: {}", fmt(c.lyapunov_per_tau));
-    println!("zero_one_k: {}", fmt(c.zero_one_k));
-    println!(
-        "dominant_frequency_ratio: {}",
-        fmt(c.dominant_frequency_ratio)
-    );
-    if let Some(f) = &sim.analysis.floquet {
-        let mults: Vec<String> = f
-            .multipliers
-            .iter()
-            .map(|z| format!("{:+.5}{:+.5}i", z[0], z[1]))
-            .collect();
-        let moduli: Vec<String> = f.moduli.iter().map(|m| format!("{m:.5}")).collect();
-        println!(
-            "floquet_multipliers: {} (moduli {})",
-            mults.join(", "),
-            moduli.join(", ")
-        );
-    }
-    println!("evidence: {}", c.reason);
-    println!("stiffness: {}", spec.stiffness.label);
-    if let Some(cv) = &sim.convergence {
-        println!(
-            "convergence: S = {} -> {}, 2S = {} -> {} ({}{})",
-            cv.steps_per_period,
-            cv.class,
-            cv.steps_per_period_doubled,
-            cv.class_doubled,
-            if cv.unchanged { "unchanged" } else { "CHANGED" },
-            cv.poincare_difference.map_or(String::new(), |d| format!(
-                ", Poincaré points differ by {d:.2e}"
-            ))
-        );
-    }
+    print!("{}", sim.text());
     Ok(())
 }
