@@ -57,6 +57,7 @@ use std::path::{Path, PathBuf};
 
 pub mod adaptive;
 pub mod files;
+pub mod spectrum;
 
 /// Format tag of the checkpoint file.
 /// `-4`: a scenario may carry its sampled oil temperature, roughness, viscosity grade and

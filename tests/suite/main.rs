@@ -53,6 +53,7 @@ mod response_text;
 mod rk4;
 mod runup;
 mod runup_convergence;
+mod spectrum_scenarios;
 mod stiffness;
 mod stiffness_validity;
 mod summary;

@@ -650,10 +650,6 @@ fn profile(pair: &GearPair, snap: &gearwear::wear::WearSnapshot) -> Profile {
 fn refuse_with_duty_cycle(args: &Args) -> anyhow::Result<()> {
     for (set, what) in [
         (
-            args.dynamic && args.dyn_args.scenarios.is_some(),
-            "--dynamic --scenarios (scenario ensembles over a duty cycle)",
-        ),
-        (
             args.dynamic
                 && (args.dyn_args.blocks.is_some() || args.dyn_args.block_cycles.is_some()),
             "--blocks / --block-cycles (the duty cycle's dynamic loop takes the adaptive step)",
@@ -981,6 +977,10 @@ fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<(
         check_convergence: a.check_convergence,
         adaptive,
     };
+    if let (Some(n), Some(_)) = (a.scenarios, &config.duty_cycle) {
+        let adaptive = adaptive.expect("a duty cycle refuses uniform blocks");
+        return super::wear_duty::run_scenarios(args, &config, &spec, adaptive, n);
+    }
     if let Some(n) = a.scenarios {
         return run_scenarios(args, &config, spec, n);
     }

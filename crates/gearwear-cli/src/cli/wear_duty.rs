@@ -127,3 +127,86 @@ fn print_text(r: &DutyDynamicResult) {
         println!("  {}", e.statement);
     }
 }
+
+/// `wear --dynamic --scenarios N` over a `[duty_cycle]`: a spectrum ensemble
+/// ([`gearwear::wear::scenarios::spectrum`]) into `--out`.
+pub fn run_scenarios(
+    args: &super::wear::Args,
+    config: &gearwear::config::Config,
+    spec: &DynamicWearSpec,
+    adaptive: AdaptiveSpec,
+    n: usize,
+) -> anyhow::Result<()> {
+    use gearwear::wear::scenarios::spectrum::{self, SpectrumSampling, SpectrumScenarioSpec};
+    let a = &args.dyn_args;
+    for (set, what) in [
+        (a.backend != "cpu", "--backend other than cpu"),
+        (a.precision.is_some(), "--precision"),
+        (
+            a.resume,
+            "--resume (a spectrum ensemble writes no checkpoint)",
+        ),
+        (
+            a.shard.is_some() || a.shard_count.is_some(),
+            "--shard / --shard-count",
+        ),
+    ] {
+        if set {
+            anyhow::bail!(
+                "not yet: {what} with --scenarios over a [duty_cycle] (its scenarios run in \
+                 parallel on the CPU, docs/duty_cycle.md)"
+            );
+        }
+    }
+    let ss = SpectrumScenarioSpec {
+        scenarios: n,
+        seed: a.seed,
+        sampling: SpectrumSampling::parse(&a.samples, "--sample")?,
+        dynamic_factor_threshold: a.dynamic_factor_threshold,
+    };
+    let dir = args.out.as_ref().expect("clap requires --out");
+    let r = spectrum::run_to_dir(
+        config,
+        spec,
+        adaptive,
+        &ss,
+        &gearwear::backend::CpuBackend::new(),
+        dir,
+        args.force,
+    )?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    println!(
+        "Spectrum scenario ensemble: {} scenarios (seed {}), {:e} cycles, samples: {}",
+        r.spec.scenarios,
+        r.spec.seed,
+        r.cycles,
+        if r.samples.is_empty() {
+            "none".to_string()
+        } else {
+            r.samples.join(", ")
+        }
+    );
+    println!("    bin  torque N m  speed rpm  share    P(non-periodic)  P(contact loss)  P(DF > {}) at the end", r.spec.dynamic_factor_threshold);
+    for (i, b) in r.bins.iter().enumerate() {
+        let g = b.grid.last().expect("a grid point");
+        println!(
+            "    {:<3}  {:<10.4}  {:<9.4}  {:<7.4}  {:<15.3}  {:<15.3}  {:.3}",
+            i + 1,
+            b.torque_nm,
+            b.driven_speed_rpm,
+            b.share,
+            g.non_periodic,
+            g.contact_loss,
+            g.dynamic_factor_exceeded
+        );
+    }
+    println!(
+        "  wrote {} to {}",
+        spectrum::FILES.join(", "),
+        dir.display()
+    );
+    Ok(())
+}

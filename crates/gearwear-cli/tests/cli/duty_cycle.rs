@@ -1,6 +1,6 @@
 //! `gearwear wear` over a `[duty_cycle]` (issue 22): the JSON's `duty_cycle` with each bin's
 //! load, cycles and share of the wear, a time series from a CSV file, and what is refused for
-//! now (`--dynamic` with uniform blocks or scenarios, `--steps`, the calibrations), not ignored.
+//! now (`--dynamic` with uniform blocks, `--steps`, the calibrations), not ignored.
 
 use std::process::Command;
 
@@ -66,19 +66,8 @@ fn wear_over_a_duty_cycle() {
         serde_json::from_slice(&std::fs::read(d.join("out/wear.json")).unwrap()).unwrap();
     assert_eq!(j["duty_cycle"]["bins"][0]["torque_nm"], 30.0);
     // Refused for now, each naming what is not yet done.
-    let scen = d.join("scenarios");
     for (args, needle) in [
         (&["--dynamic", "--blocks", "4"][..], "--blocks"),
-        (
-            &[
-                "--dynamic",
-                "--scenarios",
-                "2",
-                "--out",
-                scen.to_str().unwrap(),
-            ][..],
-            "--scenarios",
-        ),
         (&["--steps", "10"][..], "--steps"),
         (
             &["--calibrate-reduction", "1", "--at", "1e6"][..],
@@ -235,5 +224,92 @@ fn dynamic_wear_over_a_duty_cycle() {
     let o = gearwear(&two, &DYNAMIC);
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("share"), "{e}");
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// `wear --dynamic --scenarios` over a duty cycle: a zero spread gives every scenario the
+/// plain duty-cycle run's final classes and largest depth, the files are written, and a
+/// bad sample or a flag the spectrum ensemble does not take is refused before --out is made.
+#[test]
+fn spectrum_scenarios_over_a_duty_cycle() {
+    let d = dir("spectrum");
+    let cfg = d.join("two.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{HEAD}[duty_cycle]\n\
+             [[duty_cycle.bin]]\ntorque_nm = 50.0\ndriven_speed_rpm = 600.0\nshare = 0.7\n\
+             [[duty_cycle.bin]]\ntorque_nm = 100.0\ndriven_speed_rpm = 600.0\nshare = 0.3\n"
+        ),
+    )
+    .unwrap();
+    let o = gearwear(&cfg, &DYNAMIC);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let plain: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let out = d.join("out");
+    let mut a: Vec<&str> = DYNAMIC.to_vec();
+    a.extend_from_slice(&[
+        "--scenarios",
+        "2",
+        "--seed",
+        "3",
+        "--sample",
+        "duty_torque_scale=uniform:1:1",
+        "--sample",
+        "duty_share_scale=lognormal:1:0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let o = gearwear(&cfg, &a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let depth = plain["bins"][0]["steps"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()["max_wear_depth_um"]
+        .as_f64()
+        .unwrap();
+    for s in v["scenarios"].as_array().unwrap() {
+        for b in 0..2 {
+            assert_eq!(s["final_classes"][b], plain["bins"][b]["final_class"]);
+            assert_eq!(s["transitions"][b], plain["bins"][b]["transitions"]);
+        }
+        let got = s["largest_depth_um"].as_f64().unwrap();
+        // The record's depth is the same maximum over the nodes.
+        assert_eq!(got, depth);
+    }
+    for f in [
+        "summary.json",
+        "scenarios.csv",
+        "trajectories.csv",
+        "transitions.csv",
+        "probabilities.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let p = std::fs::read_to_string(out.join("probabilities.csv")).unwrap();
+    assert!(p.starts_with("bin,cycles,non_periodic,"), "{p}");
+    // Refused, naming the field and the range, and nothing written.
+    let bad = d.join("bad");
+    for (extra, needle) in [
+        (
+            &["--sample", "duty_speed_scale=normal:1:0.1"][..],
+            "no normal",
+        ),
+        (
+            &["--sample", "omega=uniform:0.9:1.1"][..],
+            "duty_torque_scale",
+        ),
+        (&["--backend", "gpu"][..], "--backend"),
+    ] {
+        let mut a: Vec<&str> = DYNAMIC.to_vec();
+        a.extend_from_slice(&["--scenarios", "2", "--out", bad.to_str().unwrap()]);
+        a.extend_from_slice(extra);
+        let o = gearwear(&cfg, &a);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && e.contains(needle), "{e}");
+        assert!(!bad.exists(), "--out made for a refused run");
+    }
     std::fs::remove_dir_all(&d).ok();
 }
