@@ -117,8 +117,11 @@ fn summarise(name: &str, r: &DutyDynamicResult) -> SpectrumRun {
         name: name.into(),
         bins,
         max_depth_um: r.bins[0].steps.last().map_or(0.0, |s| s.max_wear_depth_um),
-        steps: r.adaptive.stats.accepted,
-        verdict: r.adaptive.verdict.clone(),
+        steps: r.adaptive.as_ref().map_or(0, |a| a.stats.accepted),
+        verdict: r
+            .adaptive
+            .as_ref()
+            .map_or_else(String::new, |a| a.verdict.clone()),
     }
 }
 

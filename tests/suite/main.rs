@@ -21,6 +21,7 @@ mod cpu_backend;
 mod duty_cycle;
 mod duty_cycle_dynamic;
 mod duty_transitions;
+mod duty_uniform;
 mod dynamic_wear;
 mod dynamic_wear_gpu;
 mod dynamic_wear_scenarios;

@@ -48,6 +48,8 @@ use crate::wear::control::{
 use crate::wear::law::LambdaLaw;
 use serde::Serialize;
 
+mod uniform;
+
 /// One bin of a dynamic duty cycle: its load, the dynamics it gives and its wear terms.
 #[derive(Debug, Clone)]
 pub struct DutyBin {
@@ -749,8 +751,12 @@ pub struct DutyDynamicResult {
     pub bins: Vec<DutyDynamicBin>,
     /// The final profiles.
     pub profiles: PairProfiles,
-    /// The controller's figures.
-    pub adaptive: DutyAdaptive,
+    /// The controller's figures (absent with uniform blocks).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<DutyAdaptive>,
+    /// The uniform blocks `K` of a `--blocks` run (absent: the adaptive step).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub uniform_blocks: Option<usize>,
     /// The run's parameters (`load`, `omega`: those of the `[operating]` load).
     pub parameters: super::DynamicParameters,
     /// With `--equivalent-torque`: the dynamics at the equivalent single torque.
@@ -881,7 +887,7 @@ pub fn run(
         wear_coefficient_m2_per_n: kw,
         bins: bin_results(&bins, &run, spec.cycles),
         profiles: lp.profiles(&run.state),
-        adaptive: DutyAdaptive {
+        adaptive: Some(DutyAdaptive {
             wear_tol: a.wear_tol,
             regime_resolution: a.regime_resolution,
             deflection_floor_um: 1e6 * run.deflection_floor_m,
@@ -890,9 +896,91 @@ pub fn run(
             converged,
             converged_percent,
             verdict,
-        },
+        }),
+        uniform_blocks: None,
         parameters: parameters(config, &lp, spec, &settings, &run),
         equivalent: eq,
+        run,
+    })
+}
+
+/// `gearwear wear --dynamic` over `config`'s duty cycle as `spec` asks: the adaptive step
+/// ([`run`]) or, with `spec.adaptive` absent, uniform blocks ([`run_uniform`], where
+/// `equivalent` is refused).
+pub fn run_spec(
+    config: &Config,
+    spec: &super::DynamicWearSpec,
+    equivalent: bool,
+    backend: &dyn Backend,
+) -> Result<DutyDynamicResult> {
+    match spec.adaptive {
+        Some(a) => run(config, spec, a, equivalent, backend),
+        None if equivalent => Err(Error::invalid(
+            "--equivalent-torque",
+            "with --blocks",
+            "without --blocks (the equivalent torque's dynamics take the adaptive step)",
+        )),
+        None => run_uniform(config, spec, backend),
+    }
+}
+
+/// `gearwear wear --dynamic --blocks K` over `config`'s duty cycle: `spec.blocks` uniform
+/// blocks ([`uniform`]'s documentation); `spec.params` are the `[operating]` load's. Its
+/// convergence check (`--check-convergence`) and the equivalent torque are the adaptive run's
+/// only.
+pub fn run_uniform(
+    config: &Config,
+    spec: &super::DynamicWearSpec,
+    backend: &dyn Backend,
+) -> Result<DutyDynamicResult> {
+    if spec.check_convergence {
+        return Err(Error::invalid(
+            "--check-convergence",
+            "with --blocks over a [duty_cycle]",
+            "without --blocks (the adaptive step's quarter-tolerance check), or without \
+             --check-convergence",
+        ));
+    }
+    let settings = super::block_settings(&spec.settings, spec.series_periods);
+    check_params(&spec.params, &settings)?;
+    let k = super::check_blocks(spec.cycles, Some(spec.blocks), None)?;
+    let duty = config
+        .duty_cycle
+        .clone()
+        .ok_or_else(|| Error::invalid("duty_cycle", "absent", "a [duty_cycle] section"))?;
+    let bins = duty_bins(config, &spec.params)?;
+    let mut plain = config.clone();
+    plain.duty_cycle = None;
+    let lp = WearLoop::new(&plain)?;
+    let shares: Vec<f64> = bins.iter().map(|b| b.share).collect();
+    let run = DutyLoop {
+        lp: &lp,
+        bins: &bins,
+        segments: segments(duty.mode, duty.repeat, &shares, spec.cycles),
+        psi_rad: spec.psi_rad,
+        settings: &settings,
+        backend,
+        kw: config.wear.wear_coefficient_m2_per_n,
+        cycles: spec.cycles,
+        // Not read by the uniform blocks (no error control, no bisection).
+        spec: AdaptiveSpec::new(
+            super::adaptive::DEFAULT_WEAR_TOL,
+            super::adaptive::DEFAULT_REGIME_RESOLUTION,
+        )?,
+        exact_every: spec.exact_every,
+    }
+    .run_uniform(k)?;
+    Ok(DutyDynamicResult {
+        mode: duty.mode,
+        repeat: duty.repeat,
+        cycles: spec.cycles,
+        wear_coefficient_m2_per_n: config.wear.wear_coefficient_m2_per_n,
+        bins: bin_results(&bins, &run, spec.cycles),
+        profiles: lp.profiles(&run.state),
+        adaptive: None,
+        uniform_blocks: Some(k),
+        parameters: parameters(config, &lp, spec, &settings, &run),
+        equivalent: None,
         run,
     })
 }

@@ -512,17 +512,24 @@ fn bin_grid(runs: &[DutyRun], i: usize, cycles: f64, threshold: f64) -> Vec<Bloc
         .collect()
 }
 
-/// Check everything, claim `out` (`force`: replace what is there), run on `backend` and write
+/// Check everything (`spec.adaptive` must be set), claim `out` (`force`: replace what is there), run on `backend` and write
 /// the files ([`FILES`]); what `gearwear wear --dynamic --scenarios` runs with a duty cycle.
 pub fn run_to_dir(
     config: &Config,
     spec: &DynamicWearSpec,
-    a: AdaptiveSpec,
     ss: &SpectrumScenarioSpec,
     backend: &dyn Backend,
     out: &Path,
     force: bool,
 ) -> Result<SpectrumScenarioResult> {
+    let a = spec.adaptive.ok_or_else(|| {
+        Error::invalid(
+            "--blocks",
+            spec.blocks,
+            "absent with --scenarios over a [duty_cycle] (a spectrum ensemble takes the \
+             adaptive step)",
+        )
+    })?;
     // Every draw is checked before --out is claimed (a refused run leaves nothing there).
     draw_all(config, spec, ss)?;
     let _dir =

@@ -650,11 +650,6 @@ fn profile(pair: &GearPair, snap: &gearwear::wear::WearSnapshot) -> Profile {
 fn refuse_with_duty_cycle(args: &Args) -> anyhow::Result<()> {
     for (set, what) in [
         (
-            args.dynamic
-                && (args.dyn_args.blocks.is_some() || args.dyn_args.block_cycles.is_some()),
-            "--blocks / --block-cycles (the duty cycle's dynamic loop takes the adaptive step)",
-        ),
-        (
             args.steps.is_some(),
             "--steps (a duty cycle takes the adaptive step)",
         ),
@@ -978,15 +973,13 @@ fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<(
         adaptive,
     };
     if let (Some(n), Some(_)) = (a.scenarios, &config.duty_cycle) {
-        let adaptive = adaptive.expect("a duty cycle refuses uniform blocks");
-        return super::wear_duty::run_scenarios(args, &config, &spec, adaptive, n);
+        return super::wear_duty::run_scenarios(args, &config, &spec, n);
     }
     if let Some(n) = a.scenarios {
         return run_scenarios(args, &config, spec, n);
     }
     if config.duty_cycle.is_some() {
-        let adaptive = adaptive.expect("a duty cycle refuses uniform blocks");
-        return super::wear_duty::run(args, &config, &spec, adaptive);
+        return super::wear_duty::run(args, &config, &spec);
     }
     let result = dynamic::run(&config, &spec, &gearwear::backend::CpuBackend::new())?;
     if let Some(dir) = &args.out {

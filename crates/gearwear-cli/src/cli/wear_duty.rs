@@ -2,7 +2,6 @@
 //! every bin solved at every step ([`gearwear::wear::dynamic::duty`]), its text and files
 //! ([`gearwear::report::duty_dynamic_out`]).
 
-use gearwear::wear::dynamic::adaptive::AdaptiveSpec;
 use gearwear::wear::dynamic::duty::{self, DutyDynamicResult};
 use gearwear::wear::dynamic::{class_label, DynamicWearSpec};
 
@@ -11,12 +10,10 @@ pub fn run(
     args: &super::wear::Args,
     config: &gearwear::config::Config,
     spec: &DynamicWearSpec,
-    adaptive: AdaptiveSpec,
 ) -> anyhow::Result<()> {
-    let r = duty::run(
+    let r = duty::run_spec(
         config,
         spec,
-        adaptive,
         args.equivalent_torque,
         &gearwear::backend::CpuBackend::new(),
     )?;
@@ -90,7 +87,15 @@ fn print_text(r: &DutyDynamicResult) {
         "  final profile: largest depth {:.3} µm, stiffness loss {:.4} %",
         last.max_wear_depth_um, last.stiffness_reduction_percent
     );
-    let ad = &r.adaptive;
+    let Some(ad) = &r.adaptive else {
+        println!(
+            "  uniform blocks: {} of {:e} cycles ({} ensemble solves of the bins)",
+            r.uniform_blocks.unwrap_or(0),
+            r.cycles / r.uniform_blocks.unwrap_or(1) as f64,
+            r.run.stats.evaluations
+        );
+        return;
+    };
     let st = &ad.stats;
     println!(
         "  adaptive steps: --wear-tol {} (floor sum share_i F_m,i l = {:.3} um): {} accepted, \
@@ -134,7 +139,6 @@ pub fn run_scenarios(
     args: &super::wear::Args,
     config: &gearwear::config::Config,
     spec: &DynamicWearSpec,
-    adaptive: AdaptiveSpec,
     n: usize,
 ) -> anyhow::Result<()> {
     use gearwear::wear::scenarios::spectrum::{self, SpectrumSampling, SpectrumScenarioSpec};
@@ -168,7 +172,6 @@ pub fn run_scenarios(
     let r = spectrum::run_to_dir(
         config,
         spec,
-        adaptive,
         &ss,
         &gearwear::backend::CpuBackend::new(),
         dir,

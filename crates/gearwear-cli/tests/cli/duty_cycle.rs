@@ -1,6 +1,6 @@
 //! `gearwear wear` over a `[duty_cycle]` (issue 22): the JSON's `duty_cycle` with each bin's
 //! load, cycles and share of the wear, a time series from a CSV file, and what is refused for
-//! now (`--dynamic` with uniform blocks, `--steps`, the calibrations), not ignored.
+//! now (`--steps`, the calibrations), not ignored.
 
 use std::process::Command;
 
@@ -67,7 +67,6 @@ fn wear_over_a_duty_cycle() {
     assert_eq!(j["duty_cycle"]["bins"][0]["torque_nm"], 30.0);
     // Refused for now, each naming what is not yet done.
     for (args, needle) in [
-        (&["--dynamic", "--blocks", "4"][..], "--blocks"),
         (&["--steps", "10"][..], "--steps"),
         (
             &["--calibrate-reduction", "1", "--at", "1e6"][..],
@@ -311,5 +310,39 @@ fn spectrum_scenarios_over_a_duty_cycle() {
         assert!(!o.status.success() && e.contains(needle), "{e}");
         assert!(!bad.exists(), "--out made for a refused run");
     }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// `wear --dynamic --blocks K` over a duty cycle runs K uniform blocks (every bin solved at
+/// every block start); with --scenarios it is refused by name.
+#[test]
+fn uniform_blocks_over_a_duty_cycle() {
+    let d = dir("uniform");
+    let cfg = d.join("two.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "{HEAD}[duty_cycle]\nmode = \"sequence\"\n\
+             [[duty_cycle.bin]]\ntorque_nm = 50.0\ndriven_speed_rpm = 600.0\nshare = 0.5\n\
+             [[duty_cycle.bin]]\ntorque_nm = 100.0\ndriven_speed_rpm = 600.0\nshare = 0.5\n"
+        ),
+    )
+    .unwrap();
+    let mut a: Vec<&str> = DYNAMIC[..11].to_vec();
+    a.extend_from_slice(&["--blocks", "5", "--json"]);
+    let o = gearwear(&cfg, &a);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["uniform_blocks"], 5);
+    assert!(v.get("adaptive").is_none());
+    for b in 0..2 {
+        assert_eq!(v["bins"][b]["steps"].as_array().unwrap().len(), 6);
+    }
+    let out = d.join("out");
+    a.extend_from_slice(&["--scenarios", "2", "--out", out.to_str().unwrap()]);
+    let o = gearwear(&cfg, &a);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("--blocks"), "{e}");
+    assert!(!out.exists(), "--out made for a refused run");
     std::fs::remove_dir_all(&d).ok();
 }
