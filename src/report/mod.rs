@@ -7,6 +7,7 @@ pub mod plot;
 #[cfg(feature = "plot")]
 pub mod raster;
 pub mod response_out;
+pub mod runup_ensemble;
 pub mod runup_inputs;
 pub mod runup_out;
 pub mod simulate_inputs;

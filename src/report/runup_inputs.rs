@@ -523,6 +523,12 @@ fn to_json(
 
 /// Write [`FILES`] of `res` into `dir` (atomic writes; the caller claims the directory).
 pub fn write(dir: &Path, res: &RunupResult) -> Result<()> {
+    write_prefixed(dir, "", res)
+}
+
+/// [`write()`] with every file name prefixed by `prefix` (`LABEL.` for a ramp of an ensemble,
+/// [`super::runup_ensemble`]).
+pub fn write_prefixed(dir: &Path, prefix: &str, res: &RunupResult) -> Result<()> {
     let labelled = res.labelled();
     let runs = &labelled[..];
     let (json, scale, stationary) = (&res.json, &res.scale, res.stationary.as_ref());
@@ -560,8 +566,9 @@ pub fn write(dir: &Path, res: &RunupResult) -> Result<()> {
             ]);
         }
     }
-    csv.write(&dir.join("runup.csv"))?;
-    crate::io::write_json_atomic(&dir.join("runup.json"), json)?;
-    super::runup_out::runup_plot(runs, stationary).save_svg(&dir.join("runup.svg"))?;
+    csv.write(&dir.join(format!("{prefix}runup.csv")))?;
+    crate::io::write_json_atomic(&dir.join(format!("{prefix}runup.json")), json)?;
+    super::runup_out::runup_plot(runs, stationary)
+        .save_svg(&dir.join(format!("{prefix}runup.svg")))?;
     Ok(())
 }

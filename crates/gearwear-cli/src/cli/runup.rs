@@ -71,6 +71,11 @@ pub struct Args {
     /// stated tolerance is reported as not converged).
     #[arg(long)]
     pub check_convergence: bool,
+    /// An ensemble of ramps: a CSV file, one ramp per row, whose columns (label, from_rpm,
+    /// to_rpm, over_s, over_periods, load, wear_cycles; empty: this command's value) replace
+    /// the flags; the ramps run in parallel, --out gets LABEL.runup.* per ramp and ramps.csv.
+    #[arg(long, value_name = "FILE", conflicts_with = "profile")]
+    pub ramps: Option<PathBuf>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -107,6 +112,21 @@ fn inputs(a: &Args) -> RunupInputs {
 pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
     let config = Config::load(g.config.as_deref())?;
     check_backend(&args.backend)?;
+    if let Some(file) = &args.ramps {
+        let e = gearwear::report::runup_ensemble::run_file(
+            &config,
+            &inputs(&args),
+            file,
+            args.out.as_deref(),
+            args.force,
+        )?;
+        if args.json {
+            println!("{}", serde_json::to_string_pretty(&e.json())?);
+        } else {
+            print!("{}", e.text());
+        }
+        return Ok(());
+    }
     let prepared = runup_inputs::prepare(&config, &inputs(&args))?;
     // Claimed once every flag is checked: a refused run leaves no trace in --out.
     let _lock = match &args.out {

@@ -26,6 +26,7 @@ mod response;
 mod resume_kill;
 mod runup;
 mod runup_check;
+mod runup_ramps;
 mod shard_examples;
 mod shard_merge;
 mod simulate_cli;
