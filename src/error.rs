@@ -114,3 +114,70 @@ pub fn check_non_negative(field: &str, value: f64) -> Result<f64> {
         Err(Error::invalid(field, fmt_num(value), ">= 0 and finite"))
     }
 }
+
+/// `text` with every command-line flag spelled as the Python keyword argument the wrapper
+/// renames it to (`--wear-tol` -> `wear_tol`; a placeholder after it joins with `=`:
+/// `--profile FILE` -> `profile=FILE`), for messages the Python package passes on from
+/// library checks made under the flags' names. A `--` inside a word or before no lowercase
+/// letter (`-->`, `a--b`) is left as it is.
+pub fn keyword_spelling(text: &str) -> String {
+    let b = text.as_bytes();
+    let mut out = String::with_capacity(text.len());
+    let mut i = 0;
+    while i < b.len() {
+        let flag = b[i..].starts_with(b"--")
+            && (i == 0
+                || !(b[i - 1].is_ascii_alphanumeric() || b[i - 1] == b'-' || b[i - 1] == b'_'))
+            && b.get(i + 2).is_some_and(|c| c.is_ascii_lowercase());
+        if !flag {
+            let ch = text[i..].chars().next().expect("inside the text");
+            out.push(ch);
+            i += ch.len_utf8();
+            continue;
+        }
+        let len = b[i + 2..]
+            .iter()
+            .take_while(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || **c == b'-')
+            .count();
+        let name = text[i + 2..i + 2 + len].trim_end_matches('-');
+        out.push_str(&name.replace('-', "_"));
+        i += 2 + name.len();
+        // A placeholder (`FILE`, `N`, `DIR`) right after the flag is its value.
+        if let Some(p) = text[i..].strip_prefix(' ') {
+            let k = p
+                .bytes()
+                .take_while(|c| c.is_ascii_uppercase() || *c == b'_')
+                .count();
+            let ends = p[k..]
+                .chars()
+                .next()
+                .map_or(true, |c| !c.is_ascii_alphanumeric());
+            if k > 0 && ends {
+                out.push('=');
+                out.push_str(&p[..k]);
+                i += 1 + k;
+            }
+        }
+    }
+    out
+}
+
+/// `e` with its flags spelled as Python keywords ([`keyword_spelling`]): the field, the value,
+/// the allowed range and the text of a numerical or consistency failure.
+pub fn with_keyword_spelling(e: Error) -> Error {
+    let k = keyword_spelling;
+    match e {
+        Error::InvalidInput {
+            field,
+            value,
+            allowed,
+        } => Error::InvalidInput {
+            field: k(&field),
+            value: k(&value),
+            allowed: k(&allowed),
+        },
+        Error::Numerical(m) => Error::Numerical(k(&m)),
+        Error::Inconsistent(m) => Error::Inconsistent(k(&m)),
+        other => other,
+    }
+}

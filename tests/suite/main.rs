@@ -39,6 +39,7 @@ mod gpu_select;
 mod gpu_study;
 mod hostile_inputs;
 mod hostile_scenarios;
+mod keyword_spelling;
 mod lubricated_scenarios;
 mod lubrication;
 mod mdof;

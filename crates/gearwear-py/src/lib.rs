@@ -353,7 +353,7 @@ fn wear<'py>(
                     "absent with a [duty_cycle] (adaptive steps only, as `gearwear wear`)",
                 )));
             }
-            gearwear::wear::duty_cycle::total_cycles(&c, d, cycles).map_err(py_err)?
+            gearwear::wear::duty_cycle::total_cycles(&c, d, cycles).map_err(py_kw_err)?
         }
         None => gearwear::wear::check_cycles("cycles", cycles.unwrap_or(c.wear.cycles))
             .map_err(py_err)?,
@@ -429,7 +429,7 @@ fn wear<'py>(
             }
             .map(|h| (h, pair, None))
         })
-        .map_err(py_err)?;
+        .map_err(py_kw_err)?;
     let d = PyDict::new(py);
     if let Some(b) = &bins {
         d.set_item("duty_cycle_bins", to_py(py, b)?)?;
@@ -490,21 +490,12 @@ fn wear<'py>(
     Ok(d.into_any())
 }
 
-/// A library error whose field is a CLI flag (`--wear-tol`) named as the keyword argument
-/// (`wear_tol`), for the functions whose checks the library does under the CLI's names.
+/// A library error whose checks use the CLI's flags (`--wear-tol`, "or give `--profile
+/// FILE`") with every flag named as the keyword argument (`wear_tol`, `profile=FILE`), in the
+/// field, the value, the allowed range and a numerical failure's text
+/// ([`gearwear::error::keyword_spelling`]): the wrapper's renaming of flags to keywords.
 fn py_kw_err(e: Error) -> PyErr {
-    match e {
-        Error::InvalidInput {
-            field,
-            value,
-            allowed,
-        } if field.starts_with("--") => py_err(Error::InvalidInput {
-            field: field[2..].replace('-', "_"),
-            value,
-            allowed,
-        }),
-        other => py_err(other),
-    }
+    py_err(gearwear::error::with_keyword_spelling(e))
 }
 
 /// A non-negative integer keyword argument as `u32`, naming it.

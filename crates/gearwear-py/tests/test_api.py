@@ -140,6 +140,23 @@ def test_bad_input_is_a_value_error_naming_the_field(call, field):
         call()
 
 
+@pytest.mark.parametrize(
+    "call, keyword",
+    [
+        (lambda: gearwear.runup(from_rpm=480, over=1.0), "profile=FILE"),
+        (lambda: gearwear.runup(profile="speed.csv", from_rpm=480), "with profile"),
+        (lambda: gearwear.runup(from_rpm=480, to_rpm=480, over=1.0), "other than from_rpm"),
+        (lambda: _duty(wear_tol=0.0), "`wear_tol`"),
+    ],
+)
+def test_messages_name_the_keywords_not_the_flags(call, keyword):
+    """The allowed-value part too names the keyword argument, never a CLI flag."""
+    with pytest.raises(ValueError) as e:
+        call()
+    assert keyword in str(e.value), str(e.value)
+    assert "--" not in str(e.value), str(e.value)
+
+
 def test_config_sources():
     assert "teeth" in gearwear.Config().to_toml()
     c = gearwear.Config(dynamics={"load": 0.08})
