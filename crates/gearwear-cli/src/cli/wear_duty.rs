@@ -150,6 +150,7 @@ pub fn run_scenarios(
             a.resume,
             "--resume (a spectrum ensemble writes no checkpoint)",
         ),
+        (args.equivalent_torque, "--equivalent-torque"),
         (
             a.shard.is_some() || a.shard_count.is_some(),
             "--shard / --shard-count",

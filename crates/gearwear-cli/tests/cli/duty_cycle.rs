@@ -301,6 +301,7 @@ fn spectrum_scenarios_over_a_duty_cycle() {
             "duty_torque_scale",
         ),
         (&["--backend", "gpu"][..], "--backend"),
+        (&["--equivalent-torque"][..], "--equivalent-torque"),
     ] {
         let mut a: Vec<&str> = DYNAMIC.to_vec();
         a.extend_from_slice(&["--scenarios", "2", "--out", bad.to_str().unwrap()]);
