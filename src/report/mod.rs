@@ -7,6 +7,7 @@ pub mod config_toml;
 pub mod contact_out;
 pub mod duty_dynamic_out;
 pub mod response_out;
+pub mod runup_ensemble;
 pub mod runup_inputs;
 pub mod runup_out;
 pub mod stiffness_out;

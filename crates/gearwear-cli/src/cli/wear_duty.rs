@@ -2,7 +2,6 @@
 //! every bin solved at every step ([`gearwear::wear::dynamic::duty`]), its text and files
 //! ([`gearwear::report::duty_dynamic_out`]).
 
-use gearwear::wear::dynamic::adaptive::AdaptiveSpec;
 use gearwear::wear::dynamic::duty::{self, DutyDynamicResult};
 use gearwear::wear::dynamic::{class_label, DynamicWearSpec};
 
@@ -11,12 +10,10 @@ pub fn run(
     args: &super::wear::Args,
     config: &gearwear::config::Config,
     spec: &DynamicWearSpec,
-    adaptive: AdaptiveSpec,
 ) -> anyhow::Result<()> {
-    let r = duty::run(
+    let r = duty::run_spec(
         config,
         spec,
-        adaptive,
         args.equivalent_torque,
         &gearwear::backend::CpuBackend::new(),
     )?;
@@ -90,7 +87,15 @@ fn print_text(r: &DutyDynamicResult) {
         "  final profile: largest depth {:.3} µm, stiffness loss {:.4} %",
         last.max_wear_depth_um, last.stiffness_reduction_percent
     );
-    let ad = &r.adaptive;
+    let Some(ad) = &r.adaptive else {
+        println!(
+            "  uniform blocks: {} of {:e} cycles ({} ensemble solves of the bins)",
+            r.uniform_blocks.unwrap_or(0),
+            r.cycles / r.uniform_blocks.unwrap_or(1) as f64,
+            r.run.stats.evaluations
+        );
+        return;
+    };
     let st = &ad.stats;
     println!(
         "  adaptive steps: --wear-tol {} (floor sum share_i F_m,i l = {:.3} um): {} accepted, \
@@ -126,4 +131,86 @@ fn print_text(r: &DutyDynamicResult) {
         );
         println!("  {}", e.statement);
     }
+}
+
+/// `wear --dynamic --scenarios N` over a `[duty_cycle]`: a spectrum ensemble
+/// ([`gearwear::wear::scenarios::spectrum`]) into `--out`.
+pub fn run_scenarios(
+    args: &super::wear::Args,
+    config: &gearwear::config::Config,
+    spec: &DynamicWearSpec,
+    n: usize,
+) -> anyhow::Result<()> {
+    use gearwear::wear::scenarios::spectrum::{self, SpectrumSampling, SpectrumScenarioSpec};
+    let a = &args.dyn_args;
+    for (set, what) in [
+        (a.backend != "cpu", "--backend other than cpu"),
+        (a.precision.is_some(), "--precision"),
+        (
+            a.resume,
+            "--resume (a spectrum ensemble writes no checkpoint)",
+        ),
+        (args.equivalent_torque, "--equivalent-torque"),
+        (
+            a.shard.is_some() || a.shard_count.is_some(),
+            "--shard / --shard-count",
+        ),
+    ] {
+        if set {
+            anyhow::bail!(
+                "not yet: {what} with --scenarios over a [duty_cycle] (its scenarios run in \
+                 parallel on the CPU, docs/duty_cycle.md)"
+            );
+        }
+    }
+    let ss = SpectrumScenarioSpec {
+        scenarios: n,
+        seed: a.seed,
+        sampling: SpectrumSampling::parse(&a.samples, "--sample")?,
+        dynamic_factor_threshold: a.dynamic_factor_threshold,
+    };
+    let dir = args.out.as_ref().expect("clap requires --out");
+    let r = spectrum::run_to_dir(
+        config,
+        spec,
+        &ss,
+        &gearwear::backend::CpuBackend::new(),
+        dir,
+        args.force,
+    )?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&r)?);
+        return Ok(());
+    }
+    println!(
+        "Spectrum scenario ensemble: {} scenarios (seed {}), {:e} cycles, samples: {}",
+        r.spec.scenarios,
+        r.spec.seed,
+        r.cycles,
+        if r.samples.is_empty() {
+            "none".to_string()
+        } else {
+            r.samples.join(", ")
+        }
+    );
+    println!("    bin  torque N m  speed rpm  share    P(non-periodic)  P(contact loss)  P(DF > {}) at the end", r.spec.dynamic_factor_threshold);
+    for (i, b) in r.bins.iter().enumerate() {
+        let g = b.grid.last().expect("a grid point");
+        println!(
+            "    {:<3}  {:<10.4}  {:<9.4}  {:<7.4}  {:<15.3}  {:<15.3}  {:.3}",
+            i + 1,
+            b.torque_nm,
+            b.driven_speed_rpm,
+            b.share,
+            g.non_periodic,
+            g.contact_loss,
+            g.dynamic_factor_exceeded
+        );
+    }
+    println!(
+        "  wrote {} to {}",
+        spectrum::FILES.join(", "),
+        dir.display()
+    );
+    Ok(())
 }
