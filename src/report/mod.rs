@@ -12,3 +12,4 @@ pub mod runup_inputs;
 pub mod runup_out;
 pub mod stiffness_out;
 pub mod trajectory;
+pub mod wear_out;

@@ -14,6 +14,7 @@ pub mod nondim_command;
 pub mod pairwise_study;
 pub mod reproduce;
 pub mod stiffness_summary;
+pub mod wear_command;
 
 /// The study's two loads (light, heavy): the dimensionless mean load `F_m` of its cases.
 pub const STUDY_LOADS: [f64; 2] = [0.04, 0.08];
