@@ -240,8 +240,21 @@ impl PairPhase {
     /// point) regularised over [`FRICTION_SIGN_BAND`]. `(0, 0)` when the slot is out of contact
     /// (as [`PairPhase::eval`]).
     pub fn friction_arms(&self, slot: usize, y: f64) -> (f64, f64) {
+        let (sg, x1, x2) = self.sign_and_arms(slot, y);
+        (sg * x1, sg * x2)
+    }
+
+    /// Slot `j`'s regularised sign of the sliding velocity `sg = tanh(zeta / eps)` alone (the
+    /// factor of [`PairPhase::friction_arms`]; the direction of the friction force across the
+    /// line of action, for the planar model), 0 when the slot is out of contact.
+    pub fn friction_sign(&self, slot: usize, y: f64) -> f64 {
+        self.sign_and_arms(slot, y).0
+    }
+
+    /// `(sg, X_1, X_2)` of [`PairPhase::friction_arms`], all 0 out of contact.
+    fn sign_and_arms(&self, slot: usize, y: f64) -> (f64, f64, f64) {
         if self.locate(slot, y).is_none() {
-            return (0.0, 0.0);
+            return (0.0, 0.0, 0.0);
         }
         let g = &self.arms;
         let s = (y - y.floor() + slot as f64) * g.base_pitch_m;
@@ -250,8 +263,7 @@ impl PairPhase {
             rho1 / g.base_radius_m[0],
             (g.line_of_action_m - rho1) / g.base_radius_m[1],
         );
-        let sg = ((x1 - x2) / FRICTION_SIGN_BAND).tanh();
-        (sg * x1, sg * x2)
+        (((x1 - x2) / FRICTION_SIGN_BAND).tanh(), x1, x2)
     }
 
     /// The mesh phase `y` in `[0, 1)` at which slot `slot` is at the pitch point, if it

@@ -67,6 +67,13 @@ pub struct MdofConfig {
     /// Shaft damping ratio `zeta_s` (>= 0). Default 0.01.
     #[serde(deserialize_with = "exact_pair::deserialize")]
     pub shaft_damping_ratio: [f64; 2],
+    /// Bearing stiffness across the line of action, N/m (the planar model, `--model planar`;
+    /// as `bearing_stiffness_n_per_m`). Absent: the along-line values (isotropic bearings).
+    #[serde(skip_serializing_if = "Option::is_none", with = "maybe_infinite_opt")]
+    pub cross_bearing_stiffness_n_per_m: Option<[f64; 2]>,
+    /// Bearing damping ratio across the line of action (>= 0). Absent: the along-line ones.
+    #[serde(skip_serializing_if = "Option::is_none", with = "exact_pair_opt")]
+    pub cross_bearing_damping_ratio: Option<[f64; 2]>,
 }
 
 impl Default for MdofConfig {
@@ -79,6 +86,8 @@ impl Default for MdofConfig {
             load_inertia_kg_m2: None,
             shaft_stiffness_n_m_per_rad: [0.0; 2],
             shaft_damping_ratio: [DEFAULT_SHAFT_DAMPING_RATIO; 2],
+            cross_bearing_stiffness_n_per_m: None,
+            cross_bearing_damping_ratio: None,
         }
     }
 }
@@ -148,6 +157,35 @@ mod maybe_infinite {
     }
 }
 
+/// [`maybe_infinite`] for an optional pair (written only when given).
+mod maybe_infinite_opt {
+    use serde::{Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Option<[f64; 2]>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(v) => super::maybe_infinite::serialize(v, s),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        super::maybe_infinite::deserialize(d).map(Some)
+    }
+}
+
+/// [`exact_pair`] for an optional pair (written only when given).
+mod exact_pair_opt {
+    use serde::{Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Option<[f64; 2]>, s: S) -> Result<S::Ok, S::Error> {
+        v.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        super::exact_pair::deserialize(d).map(Some)
+    }
+}
+
 /// Serde for a `[driving, driven]` pair of numbers that refuses any other length (serde's
 /// fixed-size arrays read the first two elements of a longer TOML array and ignore the rest).
 mod exact_pair {
@@ -174,25 +212,47 @@ impl MdofConfig {
         }
     }
 
+    /// The bearing stiffness across the line of action, N/m: the override, else the along-line
+    /// value (isotropic bearings).
+    pub fn cross_stiffness(&self) -> [f64; 2] {
+        self.cross_bearing_stiffness_n_per_m
+            .unwrap_or(self.bearing_stiffness_n_per_m)
+    }
+
+    /// The bearing damping ratio across the line of action: the override, else the along-line one.
+    pub fn cross_damping_ratio(&self) -> [f64; 2] {
+        self.cross_bearing_damping_ratio
+            .unwrap_or(self.bearing_damping_ratio)
+    }
+
     /// Reject bad values, naming the `mdof.*` key, the value and the allowed range.
     pub fn validate(&self) -> Result<()> {
         for (i, side) in SIDE.iter().enumerate() {
             let key = |k: &str| format!("mdof.{k}[{i}] ({side})");
             let k = self.bearing_stiffness_n_per_m[i];
-            if !(k == f64::INFINITY || (MIN_BEARING_N_PER_M..=MAX_BEARING_N_PER_M).contains(&k)) {
-                return Err(Error::invalid(
-                    key("bearing_stiffness_n_per_m"),
+            let stiffness = |name: &str, k: f64| {
+                if k == f64::INFINITY || (MIN_BEARING_N_PER_M..=MAX_BEARING_N_PER_M).contains(&k) {
+                    return Ok(());
+                }
+                Err(Error::invalid(
+                    key(name),
                     crate::error::fmt_num(k),
                     format!(
                         "[{MIN_BEARING_N_PER_M:e}, {MAX_BEARING_N_PER_M:e}] N/m, or inf for a \
                          rigid bearing (a stiffer one is rigid to the integrator's and the \
                          eigen-solver's precision)"
                     ),
-                ));
-            }
-            let z = self.bearing_damping_ratio[i];
-            if !(z.is_finite() && (0.0..=10.0).contains(&z)) {
-                return Err(Error::invalid(key("bearing_damping_ratio"), z, "[0, 10]"));
+                ))
+            };
+            stiffness("bearing_stiffness_n_per_m", k)?;
+            stiffness("cross_bearing_stiffness_n_per_m", self.cross_stiffness()[i])?;
+            for (name, z) in [
+                ("bearing_damping_ratio", self.bearing_damping_ratio[i]),
+                ("cross_bearing_damping_ratio", self.cross_damping_ratio()[i]),
+            ] {
+                if !(z.is_finite() && (0.0..=10.0).contains(&z)) {
+                    return Err(Error::invalid(key(name), z, "[0, 10]"));
+                }
             }
             let c = self.bearing_clearance_um[i];
             if !(c.is_finite() && (0.0..=10_000.0).contains(&c)) {
@@ -295,6 +355,16 @@ pub struct LumpedSystem {
     pub mesh_frequency_rad_s: f64,
     /// Driven-gear teeth (mesh frequency = teeth x driven speed).
     pub driven_teeth: u32,
+    /// Bearing stiffness across the line of action, N/m (`inf`: rigid; the planar model).
+    pub cross_bearing_stiffness_n_per_m: [f64; 2],
+    /// Bearing damping across the line of action, N s/m.
+    pub cross_bearing_damping_n_s_per_m: [f64; 2],
+    /// Whether the gear bodies move across the line of action too (`x_1`, `x_2` in
+    /// [`LumpedSystem::mass_stiffness`]): the models whose [`ModelInputs::cross`] says so
+    /// (set by [`system_for`]).
+    ///
+    /// [`ModelInputs::cross`]: crate::dynamics::model::ModelInputs::cross
+    pub planar: bool,
 }
 
 impl LumpedSystem {
@@ -323,13 +393,17 @@ impl LumpedSystem {
         });
         let ends = [m.motor_inertia_kg_m2, m.load_inertia_kg_m2];
         let kb = m.bearing_stiffness_n_per_m;
-        let bearing_damping_n_s_per_m = [0, 1].map(|i| {
-            if kb[i].is_finite() {
-                2.0 * m.bearing_damping_ratio[i] * (kb[i] * masses_kg[i]).sqrt()
-            } else {
-                0.0
-            }
-        });
+        // c_b = 2 zeta_b sqrt(k_b m_gear), 0 for a rigid bearing.
+        let damping = |k: [f64; 2], z: [f64; 2]| {
+            [0, 1].map(|i| {
+                if k[i].is_finite() {
+                    2.0 * z[i] * (k[i] * masses_kg[i]).sqrt()
+                } else {
+                    0.0
+                }
+            })
+        };
+        let bearing_damping_n_s_per_m = damping(kb, m.bearing_damping_ratio);
         let shaft_damping_n_m_s_per_rad = [0, 1].map(|i| match ends[i] {
             Some(j) => {
                 let gi = r.inertia_kg_m2[i];
@@ -354,6 +428,9 @@ impl LumpedSystem {
             omega_n_rad_s: r.nondimensional.omega_n_rad_s,
             mesh_frequency_rad_s: r.nondimensional.omega_h_rad_s,
             driven_teeth: pair.driven.teeth,
+            cross_bearing_stiffness_n_per_m: m.cross_stiffness(),
+            cross_bearing_damping_n_s_per_m: damping(m.cross_stiffness(), m.cross_damping_ratio()),
+            planar: false,
         };
         sys.check_conditioning()?;
         Ok(sys)
@@ -402,11 +479,11 @@ impl LumpedSystem {
 
     /// The model's nondimensional parameters ([`param`]) for
     /// [`crate::dynamics::TrajectoryParams::model_params`].
-    pub fn model_params(&self) -> [f64; 16] {
+    pub fn model_params(&self) -> [f64; crate::dynamics::params::MODEL_PARAMS] {
         let me = self.equivalent_mass_kg;
         let km = self.mesh_stiffness_mean_n_per_m;
         let z = (km * me).sqrt();
-        let mut p = [0.0; 16];
+        let mut p = [0.0; crate::dynamics::params::MODEL_PARAMS];
         for i in 0..2 {
             let r = self.base_radius_m[i];
             if self.bearing_stiffness_n_per_m[i].is_finite() {
@@ -429,7 +506,7 @@ impl LumpedSystem {
     /// the degree-of-freedom names, the mass matrix `M` and the stiffness matrix `K`
     /// (kg and kg m^2; N/m, N m/rad and N for the couplings). Coordinates: `theta_m` (with a
     /// motor shaft), `theta_1`, `theta_2`, `theta_L` (with a load shaft), `y_1`, `y_2` (with
-    /// finite bearings); bearings with a clearance linearised as loaded (outside the
+    /// finite bearings), `x_1`, `x_2` (the planar system's finite cross bearings); bearings with a clearance linearised as loaded (outside the
     /// clearance). The potential is `K_m delta^2 / 2 + sum k_bi y_i^2 / 2 + sum k_si phi_i^2 / 2`,
     /// `delta = r_b1 theta_1 - r_b2 theta_2 + y_1 - y_2`.
     pub fn mass_stiffness(&self) -> (Vec<&'static str>, DMatrix<f64>, DMatrix<f64>) {
@@ -454,6 +531,12 @@ impl LumpedSystem {
                 mass.push(self.masses_kg[i]);
             }
         }
+        for (i, n) in ["x_1", "x_2"].into_iter().enumerate() {
+            if self.planar && self.cross_bearing_stiffness_n_per_m[i].is_finite() {
+                names.push(n);
+                mass.push(self.masses_kg[i]);
+            }
+        }
         let n = names.len();
         let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(mass));
         let mut k = DMatrix::zeros(n, n);
@@ -471,6 +554,14 @@ impl LumpedSystem {
         for (i, nm) in ["y_1", "y_2"].into_iter().enumerate() {
             if let Some(j) = idx(&names, nm) {
                 k[(j, j)] += self.bearing_stiffness_n_per_m[i];
+            }
+        }
+        // Across the line of action only the bearings hold the bodies: the normal mesh force
+        // does not depend on x_i, and friction (non-conservative, mu F_j sgn(u_s)) is left out
+        // of the undamped linearisation, so the x modes are m_i x_i'' + k_xi x_i = 0.
+        for (i, nm) in ["x_1", "x_2"].into_iter().enumerate() {
+            if let Some(j) = idx(&names, nm) {
+                k[(j, j)] += self.cross_bearing_stiffness_n_per_m[i];
             }
         }
         for (i, (a, b)) in [("theta_m", "theta_1"), ("theta_2", "theta_L")]
@@ -572,6 +663,10 @@ pub struct ModesReport {
     pub mesh_frequency_hz: f64,
     /// Driven-gear teeth `z_2`.
     pub driven_teeth: u32,
+    /// Bearing stiffness across the line of action, N/m (the planar system only; a side
+    /// omitted: rigid).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_bearing_stiffness_n_per_m: Option<Sides>,
     /// Speeds at which the first `harmonics` mesh harmonics meet each natural frequency.
     pub campbell: Vec<Crossing>,
 }
@@ -653,16 +748,23 @@ impl ModesReport {
             omega_n_hz: sys.omega_n_rad_s / tau,
             mesh_frequency_hz: sys.mesh_frequency_rad_s / tau,
             driven_teeth: z2,
+            cross_bearing_stiffness_n_per_m: sys
+                .planar
+                .then(|| Sides::of(sys.cross_bearing_stiffness_n_per_m.map(finite))),
             campbell,
         }
     }
 }
 
-/// The lumped system a model sees for `config`: the `[mdof]` section for `mdof`, rigid
+/// The lumped system a model sees for `config`: the `[mdof]` section for `mdof` (and across the
+/// line of action too for `planar`), rigid
 /// bearings and no shafts (the single-degree-of-freedom system) for the others.
 pub fn system_for(config: &Config, model: super::ModelKind) -> Result<LumpedSystem> {
     if model.inputs().lumped {
-        LumpedSystem::from_config(config)
+        let mut sys = LumpedSystem::from_config(config)?;
+        sys.planar = model.inputs().cross;
+        sys.check_conditioning()?;
+        Ok(sys)
     } else {
         let c = Config {
             mdof: MdofConfig::rigid(),

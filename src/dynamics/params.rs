@@ -40,15 +40,60 @@ pub struct TrajectoryParams {
     pub _pad: u32,
     /// Model-specific parameters, their meaning set by the model (its
     /// [`super::model::Model::consts`] reads them); 0 and unused for the study and pair-wise
-    /// models. (`MODEL_PARAMS` entries.)
-    #[serde(default)]
-    pub model_params: [f64; 16],
+    /// models. (`MODEL_PARAMS` entries; serialised as [`model_params_serde`] writes them.)
+    #[serde(default = "no_model_params", with = "model_params_serde")]
+    pub model_params: [f64; 24],
 }
 
-const _: () = assert!(std::mem::size_of::<[f64; MODEL_PARAMS]>() == 128);
+const _: () = assert!(std::mem::size_of::<[f64; MODEL_PARAMS]>() == 192);
+// The field is written `[f64; 24]`, not `[f64; MODEL_PARAMS]` (rustc 1.95 ICEs on the named
+// constant in this derive), and must equal it:
+const _: () = assert!(MODEL_PARAMS == 24);
 
-/// Number of model-specific parameters a trajectory carries.
-pub const MODEL_PARAMS: usize = 16;
+/// Number of model-specific parameters a trajectory carries: 24 since the planar model (the
+/// multi-DOF model's 16, the friction coefficient and the cross-direction bearings'; 16 before).
+/// Host-side only: the GPU receives each model's step constants, never this array.
+pub const MODEL_PARAMS: usize = 24;
+
+/// The entries every serialisation writes: the 16 of the array before it grew, so the files
+/// and run ids of the models that use no more are unchanged ([`model_params_serde`]).
+pub const MODEL_PARAMS_WRITTEN: usize = 16;
+
+fn no_model_params() -> [f64; MODEL_PARAMS] {
+    [0.0; MODEL_PARAMS]
+}
+
+/// Serde for `[f64; MODEL_PARAMS]`: writes the first [`MODEL_PARAMS_WRITTEN`] entries and the
+/// further ones up to the last non-zero one (a model using at most 16 is written as before the
+/// array grew); reads from 16 to [`MODEL_PARAMS`] values, the missing ones 0.
+pub mod model_params_serde {
+    use super::{MODEL_PARAMS, MODEL_PARAMS_WRITTEN};
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    /// Serialise `v` as the shortest list of at least [`MODEL_PARAMS_WRITTEN`] entries.
+    pub fn serialize<S: Serializer>(v: &[f64; MODEL_PARAMS], s: S) -> Result<S::Ok, S::Error> {
+        let n = v
+            .iter()
+            .rposition(|x| *x != 0.0)
+            .map_or(0, |i| i + 1)
+            .max(MODEL_PARAMS_WRITTEN);
+        v[..n].serialize(s)
+    }
+
+    /// Read 16 to [`MODEL_PARAMS`] values, padding with 0.
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; MODEL_PARAMS], D::Error> {
+        let v = Vec::<f64>::deserialize(d)?;
+        if !(MODEL_PARAMS_WRITTEN..=MODEL_PARAMS).contains(&v.len()) {
+            return Err(serde::de::Error::custom(format!(
+                "model_params: {} values given, expected {MODEL_PARAMS_WRITTEN} to {MODEL_PARAMS}",
+                v.len()
+            )));
+        }
+        let mut out = [0.0; MODEL_PARAMS];
+        out[..v.len()].copy_from_slice(&v);
+        Ok(out)
+    }
+}
 
 impl TrajectoryParams {
     /// The study's light-load case, unworn: `F_m = 0.04`, `xi = 0.05`, `f_h = 0.1`, `w_h = 1`, `b = 0.5`.

@@ -47,7 +47,8 @@ pub enum StiffnessSource {
     /// `[mdof]` section; part of the run's identity).
     Mdof {
         /// The nondimensional model parameters of every trajectory.
-        model_params: [f64; 16],
+        #[serde(with = "crate::dynamics::params::model_params_serde")]
+        model_params: [f64; crate::dynamics::params::MODEL_PARAMS],
     },
     /// The configured gear pair with any other model of per-pair inputs (`--model friction`):
     /// the per-pair tables as for [`StiffnessSource::Pairwise`] with the model's channels, and
@@ -58,7 +59,8 @@ pub enum StiffnessSource {
         /// The model.
         model: ModelKind,
         /// The model parameters of every trajectory (before any varied one).
-        model_params: [f64; 16],
+        #[serde(with = "crate::dynamics::params::model_params_serde")]
+        model_params: [f64; crate::dynamics::params::MODEL_PARAMS],
     },
     /// A user-supplied Fourier file (`--stiffness FILE`): one stiffness for every trajectory.
     File {
@@ -72,11 +74,14 @@ pub enum StiffnessSource {
 
 impl StiffnessSource {
     /// The source of a model with per-pair inputs and configured parameters `model_params`:
-    /// [`StiffnessSource::Mdof`] for the lumped model, [`StiffnessSource::Pairwise`] for a
+    /// [`StiffnessSource::Mdof`] for the multi-DOF model, [`StiffnessSource::Pairwise`] for a
     /// model without parameters whose tables are the pair-wise model's (the pair-wise model:
-    /// the run ids of both predate the generic variant), else [`StiffnessSource::PerPair`].
-    pub fn per_pair(model: ModelKind, model_params: [f64; 16]) -> Self {
-        if model.inputs().lumped {
+    /// the run ids of both predate the generic variant; the comparisons keep them), else [`StiffnessSource::PerPair`].
+    pub fn per_pair(
+        model: ModelKind,
+        model_params: [f64; crate::dynamics::params::MODEL_PARAMS],
+    ) -> Self {
+        if model == ModelKind::Mdof {
             StiffnessSource::Mdof { model_params }
         } else if model == ModelKind::Pairwise {
             StiffnessSource::Pairwise

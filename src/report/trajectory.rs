@@ -71,8 +71,8 @@ impl StiffnessCurve {
     /// model with per-pair inputs by [`StiffnessCurve::with_model`]): back-side stiffness, then
     /// `(kbar_j, ebar_j)` for the three slots (slots the pair does not use are 0), then the
     /// separation per um of tip relief `rbar_j` of each slot (0 without `relief`), then the
-    /// signed friction arms `farm1_j`, `farm2_j` ([`PairPhase::friction_arms`]): the channels
-    /// of [`PER_PAIR_CHANNELS`].
+    /// signed friction arms `farm1_j`, `farm2_j` ([`PairPhase::friction_arms`]) and the signs
+    /// `fsign_j` ([`PairPhase::friction_sign`]): the channels of [`PER_PAIR_CHANNELS`].
     pub fn pairwise(
         label: impl Into<String>,
         phase: PairPhase,
@@ -112,6 +112,7 @@ impl StiffnessCurve {
                 let arms: Vec<(f64, f64)> = (0..SLOTS).map(|j| phase.friction_arms(j, y)).collect();
                 v.extend(arms.iter().map(|a| a.0));
                 v.extend(arms.iter().map(|a| a.1));
+                v.extend((0..SLOTS).map(|j| phase.friction_sign(j, y)));
                 v
             }),
             kbar: Arc::new(move |y| (0..p2.slots()).map(|j| p2.eval(j, y).0).sum()),
@@ -182,7 +183,8 @@ impl StiffnessCurve {
 
 /// The channels the per-pair curve ([`StiffnessCurve::pairwise`]) provides: every per-pair
 /// model's, by name (the pair-wise and multi-DOF models read the first ten, the friction
-/// model all).
+/// model the first sixteen, the planar model all: `fsign_j` is the regularised sign of slot
+/// `j`'s sliding velocity, [`PairPhase::friction_sign`]).
 pub const PER_PAIR_CHANNELS: &[&str] = &[
     "kbar_back",
     "kbar_0",
@@ -200,6 +202,9 @@ pub const PER_PAIR_CHANNELS: &[&str] = &[
     "farm2_0",
     "farm2_1",
     "farm2_2",
+    "fsign_0",
+    "fsign_1",
+    "fsign_2",
 ];
 
 /// The study pair's normalised stiffness after `cycles` wear cycles (0: unworn) from the gear

@@ -390,7 +390,7 @@ fn rigid_multi_dof_basins_are_the_pairwise_basins() {
             n: 24,
         },
     };
-    let spec = |model: ModelKind, mp: [f64; 16]| BasinSpec {
+    let spec = |model: ModelKind, mp: [f64; gearwear::dynamics::params::MODEL_PARAMS]| BasinSpec {
         model,
         table: curve.clone().with_model(model).unwrap().table(128).unwrap(),
         psi_rad: 0.0,
@@ -405,7 +405,10 @@ fn rigid_multi_dof_basins_are_the_pairwise_basins() {
     };
     let rigid = LumpedSystem::from_config(&config).unwrap().model_params();
     let pw = basin_map(
-        &spec(ModelKind::Pairwise, [0.0; 16]),
+        &spec(
+            ModelKind::Pairwise,
+            [0.0; gearwear::dynamics::params::MODEL_PARAMS],
+        ),
         &CpuBackend::new(),
         &|_, _| {},
     )

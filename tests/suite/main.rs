@@ -44,6 +44,7 @@ mod mdof;
 mod model_interface;
 mod nondim;
 mod pairwise;
+mod planar;
 mod plot_layout;
 mod profile;
 mod report;

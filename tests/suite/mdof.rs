@@ -53,7 +53,7 @@ fn six_dof() -> MdofConfig {
 /// the model parameters `mp`.
 fn sweep(
     model: ModelKind,
-    mp: [f64; 16],
+    mp: [f64; gearwear::dynamics::params::MODEL_PARAMS],
     precision: Precision,
     n: usize,
     periods: u32,
@@ -98,7 +98,14 @@ fn rigid_bearings_without_shafts_are_the_pairwise_model_bit_for_bit() {
     let rigid = study_system(MdofConfig::rigid()).model_params();
     assert!(rigid[param::MU1] == 0.0 && rigid[param::MU2] == 0.0);
     for precision in [Precision::F64, Precision::F32] {
-        let pw = sweep(ModelKind::Pairwise, [0.0; 16], precision, 200, 120, 60);
+        let pw = sweep(
+            ModelKind::Pairwise,
+            [0.0; gearwear::dynamics::params::MODEL_PARAMS],
+            precision,
+            200,
+            120,
+            60,
+        );
         let md = sweep(ModelKind::Mdof, rigid, precision, 200, 120, 60);
         let a = CpuBackend::new().solve(&pw, &|_| {}).unwrap();
         for be in [CpuBackend::new(), CpuBackend::scalar()] {
@@ -118,7 +125,14 @@ fn rigid_bearings_without_shafts_are_the_pairwise_model_bit_for_bit() {
                 .all(|c| c[2..].iter().all(|v| *v == 0.0)));
         }
     }
-    let pw = sweep(ModelKind::Pairwise, [0.0; 16], Precision::F32, 256, 120, 60);
+    let pw = sweep(
+        ModelKind::Pairwise,
+        [0.0; gearwear::dynamics::params::MODEL_PARAMS],
+        Precision::F32,
+        256,
+        120,
+        60,
+    );
     let md = sweep(ModelKind::Mdof, rigid, Precision::F32, 256, 120, 60);
     let a = CpuBackend::new().solve(&pw, &|_| {}).unwrap();
     let g = gpu(GpuOptions::default()).solve(&md, &|_| {}).unwrap();
@@ -178,7 +192,7 @@ fn a_very_stiff_bearing_approaches_the_rigid_one() {
 
 /// The model's undamped linearisation about a state in drive-side contact with the mean
 /// stiffness in slot 0: `q'' = -K_r q` for `q = (x, y1, y2, p1, p2)`, from the model's tangent.
-fn model_stiffness(mp: [f64; 16]) -> nalgebra::DMatrix<f64> {
+fn model_stiffness(mp: [f64; gearwear::dynamics::params::MODEL_PARAMS]) -> nalgebra::DMatrix<f64> {
     let mut mp = mp;
     for i in [
         param::GAMMA1,
@@ -568,7 +582,14 @@ fn response_chains_of_the_mdof_model_carry_its_whole_state() {
     };
     let cpu = CpuBackend::new();
     let rigid = study_system(MdofConfig::rigid()).model_params();
-    let pw = response(&spec(ModelKind::Pairwise, [0.0; 16]), &cpu).unwrap();
+    let pw = response(
+        &spec(
+            ModelKind::Pairwise,
+            [0.0; gearwear::dynamics::params::MODEL_PARAMS],
+        ),
+        &cpu,
+    )
+    .unwrap();
     let md = response(&spec(ModelKind::Mdof, rigid), &cpu).unwrap();
     assert_eq!(pw.steps.len(), 8);
     for (a, b) in pw.steps.iter().zip(&md.steps) {

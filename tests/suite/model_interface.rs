@@ -37,7 +37,10 @@ use std::f64::consts::{PI, TAU};
 #[test]
 fn the_registry_lists_every_model_once() {
     let names: Vec<&str> = ModelKind::ALL.iter().map(|m| m.name()).collect();
-    assert_eq!(names, ["study", "pairwise", "friction", "mdof", "linear"]);
+    assert_eq!(
+        names,
+        ["study", "pairwise", "friction", "mdof", "planar", "linear"]
+    );
     for &m in ModelKind::ALL {
         assert_eq!(m.name().parse::<ModelKind>().unwrap(), m);
         assert_eq!(m.to_string(), m.name());
@@ -46,7 +49,7 @@ fn the_registry_lists_every_model_once() {
     }
     let err = "bogus".parse::<ModelKind>().unwrap_err().to_string();
     assert!(
-        err.contains("study, pairwise, friction, mdof or linear"),
+        err.contains("study, pairwise, friction, mdof, planar or linear"),
         "the refusal lists every model: {err}"
     );
     // What the new model takes, declared in its file.

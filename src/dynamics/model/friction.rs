@@ -92,7 +92,7 @@ pub const fn a2_slot(j: usize) -> usize {
 pub const COS: usize = 1 + 5 * SLOTS;
 
 /// Constant indices after the pair-wise model's six.
-mod c {
+pub(crate) mod c {
     pub const RELIEF: usize = 5;
     pub const MU_RHO1: usize = 6;
     pub const MU_RHO2: usize = 7;
@@ -149,6 +149,7 @@ impl<const RELIEF: bool> Model for PairwiseFriction<RELIEF> {
     const INPUTS: super::ModelInputs = super::ModelInputs {
         stiffness: super::StiffnessInput::PerPair,
         lumped: false,
+        cross: false,
     };
     const SWEEPABLE: &'static [&'static str] = &["tip_relief_um", "friction_coefficient"];
     type Lean = FrictionNoRelief;
@@ -231,20 +232,8 @@ impl<const RELIEF: bool> Model for PairwiseFriction<RELIEF> {
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // `j` names the slot's channels too
     fn rhs<R: Arith>(c: &[R; 9], ph: &[R; 17], y: &[R; 2]) -> ([R; 2], [R; 4]) {
-        let zero = R::zero();
-        let (x, v) = (y[0], y[1]);
-        let g = R::madd(c[FH_W2], ph[COS], c[LOAD]);
-        let mut acc = R::madd(c[NEG_TWO_XI], v, g);
-        let u = x + c[NEG_BACKLASH];
-        let mut aux = [zero; 4];
-        for j in 0..SLOTS {
-            let p = (u - separation::<R, RELIEF>(c, ph, j)).max_sel(zero);
-            acc = R::madd(-pair_stiffness(c, ph, j), p, acc);
-            aux[j] = p;
-        }
-        let q = (x + c[BACKLASH]).min_sel(zero);
-        aux[SLOTS] = q;
-        ([v, R::madd(-ph[K_BACK], q, acc)], aux)
+        let (_, a, aux) = friction_accel::<R, RELIEF>(c, ph, y[0], y[1], ph[COS]);
+        ([y[1], a], aux)
     }
 
     /// The normal mesh forces (the pair-wise model's `mesh_forces`, whose channels this
@@ -258,18 +247,54 @@ impl<const RELIEF: bool> Model for PairwiseFriction<RELIEF> {
     #[inline(always)]
     #[allow(clippy::needless_range_loop)] // `j` names the slot's channels too
     fn tangent<R: Arith>(c: &[R; 9], ph: &[R; 17], aux: &[R; 4], d: &[R; 2]) -> [R; 2] {
-        let mut ks = aux[0].nonzero_select(pair_stiffness(c, ph, 0));
-        for j in 1..SLOTS {
-            ks = ks + aux[j].nonzero_select(pair_stiffness(c, ph, j));
-        }
-        ks = ks + aux[SLOTS].nonzero_select(ph[K_BACK]);
-        [d[1], R::madd(-ks, d[0], c[NEG_TWO_XI] * d[1])]
+        [d[1], friction_accel_tangent(c, ph, aux, d[0], d[1])]
     }
+}
+
+/// The friction model's acceleration (the module docs' arithmetic, in order), shared with the
+/// planar model: `(g, v', aux)` at mesh deflection `x`, rate `v` and forcing cosine `cos`, with
+/// `g` the load plus forcing and `aux` the per-pair penetrations and the back-side `q`. `c`
+/// holds this model's nine constants first and `ph` its sixteen channels first.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // `j` names the slot's channels too
+pub(crate) fn friction_accel<R: Arith, const RELIEF: bool>(
+    c: &[R],
+    ph: &[R],
+    x: R,
+    v: R,
+    cos: R,
+) -> (R, R, [R; 4]) {
+    let zero = R::zero();
+    let g = R::madd(c[FH_W2], cos, c[LOAD]);
+    let mut acc = R::madd(c[NEG_TWO_XI], v, g);
+    let u = x + c[NEG_BACKLASH];
+    let mut aux = [zero; 4];
+    for j in 0..SLOTS {
+        let p = (u - separation::<R, RELIEF>(c, ph, j)).max_sel(zero);
+        acc = R::madd(-pair_stiffness(c, ph, j), p, acc);
+        aux[j] = p;
+    }
+    let q = (x + c[BACKLASH]).min_sel(zero);
+    aux[SLOTS] = q;
+    (g, R::madd(-ph[K_BACK], q, acc), aux)
+}
+
+/// The tangent of [`friction_accel`] at the stage whose `aux` it gave: `dv'` for the
+/// perturbation `(dx, dv)` (the engaged pairs' stiffnesses with their friction).
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // `j` names the slot's channels too
+pub(crate) fn friction_accel_tangent<R: Arith>(c: &[R], ph: &[R], aux: &[R; 4], dx: R, dv: R) -> R {
+    let mut ks = aux[0].nonzero_select(pair_stiffness(c, ph, 0));
+    for j in 1..SLOTS {
+        ks = ks + aux[j].nonzero_select(pair_stiffness(c, ph, j));
+    }
+    ks = ks + aux[SLOTS].nonzero_select(ph[K_BACK]);
+    R::madd(-ks, dx, c[NEG_TWO_XI] * dv)
 }
 
 /// Slot `j`'s separation `ebar_j (+ a rbar_j)`, as the pair-wise model computes it.
 #[inline(always)]
-fn separation<R: Arith, const RELIEF: bool>(c: &[R; 9], ph: &[R; 17], j: usize) -> R {
+fn separation<R: Arith, const RELIEF: bool>(c: &[R], ph: &[R], j: usize) -> R {
     if RELIEF {
         R::madd(c[c::RELIEF], ph[r_slot(j)], ph[e_slot(j)])
     } else {
@@ -280,7 +305,7 @@ fn separation<R: Arith, const RELIEF: bool>(c: &[R; 9], ph: &[R; 17], j: usize) 
 /// Slot `j`'s stiffness with its friction, `kbar_j (1 + mu lambda_j)` as
 /// `madd(kbar_j, madd(mu rho_1, a1_j, (mu rho_2) a2_j), kbar_j)`.
 #[inline(always)]
-fn pair_stiffness<R: Arith>(c: &[R; 9], ph: &[R; 17], j: usize) -> R {
+fn pair_stiffness<R: Arith>(c: &[R], ph: &[R], j: usize) -> R {
     let f = R::madd(c[c::MU_RHO1], ph[a1_slot(j)], c[c::MU_RHO2] * ph[a2_slot(j)]);
     R::madd(ph[k_slot(j)], f, ph[k_slot(j)])
 }

@@ -100,7 +100,7 @@ pub mod param {
 }
 
 /// Step-constant indices (after the five shared mesh constants).
-mod c {
+pub(crate) mod c {
     pub const NMU1: usize = 5;
     pub const NMG1: usize = 6;
     pub const NMK1: usize = 7;
@@ -219,6 +219,7 @@ impl Model for MdofModel {
     const INPUTS: super::ModelInputs = super::ModelInputs {
         stiffness: super::StiffnessInput::PerPair,
         lumped: true,
+        cross: false,
     };
     const STIFF_MODE_HINT: &'static str =
         " (a stiff bearing or shaft: make it rigid with inf, or softer)";
@@ -349,40 +350,10 @@ impl Model for MdofModel {
         aux[..4].copy_from_slice(&mesh);
         // The mesh force and the bodies it moves.
         let w = g - a0;
-        let g1 = dead_zone_edges(y[s::Y1], k[c::NCL1], k[c::CL1]);
-        let g2 = dead_zone_edges(y[s::Y2], k[c::NCL2], k[c::CL2]);
-        aux[4] = g1;
-        aux[5] = g2;
-        let ay1 = R::madd(
-            k[c::NMK1],
-            g1,
-            R::madd(k[c::NMG1], y[s::VY1], k[c::NMU1] * w),
-        );
-        let ay2 = R::madd(
-            k[c::NMK2],
-            g2,
-            R::madd(k[c::NMG2], y[s::VY2], k[c::MU2] * w),
-        );
-        let s1 = R::madd(k[c::SIG1], y[s::P1], k[c::GS1] * y[s::VP1]);
-        let s2 = R::madd(k[c::SIG2], y[s::P2], k[c::GS2] * y[s::VP2]);
-        let ap1 = R::madd(k[c::NA1], s1, R::madd(k[c::RHO1], w, k[c::NRL1]));
-        let ap2 = R::madd(k[c::NA2], s2, R::madd(k[c::RHO2], w, k[c::NRL2]));
-        let ax = a0 + R::madd(k[c::RHO1], s1, R::madd(k[c::RHO2], s2, ay1 - ay2));
-        (
-            [
-                y[s::V],
-                ax,
-                y[s::VY1],
-                ay1,
-                y[s::VY2],
-                ay2,
-                y[s::VP1],
-                ap1,
-                y[s::VP2],
-                ap2,
-            ],
-            aux,
-        )
+        let (dy, dead) = body_rhs(k, a0, w, [w, w], y);
+        aux[4] = dead[0];
+        aux[5] = dead[1];
+        (dy, aux)
     }
 
     #[inline(always)]
@@ -396,34 +367,92 @@ impl Model for MdofModel {
         let ks = engaged_stiffness(ph, &[aux[0], aux[1], aux[2], aux[3]]);
         let da0 = R::madd(-ks, d[s::X], k[NEG_TWO_XI] * d[s::V]);
         let dw = -da0;
-        let dg1 = aux[4].nonzero_select(d[s::Y1]);
-        let dg2 = aux[5].nonzero_select(d[s::Y2]);
-        let day1 = R::madd(
-            k[c::NMK1],
-            dg1,
-            R::madd(k[c::NMG1], d[s::VY1], k[c::NMU1] * dw),
-        );
-        let day2 = R::madd(
-            k[c::NMK2],
-            dg2,
-            R::madd(k[c::NMG2], d[s::VY2], k[c::MU2] * dw),
-        );
-        let ds1 = R::madd(k[c::SIG1], d[s::P1], k[c::GS1] * d[s::VP1]);
-        let ds2 = R::madd(k[c::SIG2], d[s::P2], k[c::GS2] * d[s::VP2]);
-        let dap1 = R::madd(k[c::NA1], ds1, k[c::RHO1] * dw);
-        let dap2 = R::madd(k[c::NA2], ds2, k[c::RHO2] * dw);
-        let dax = da0 + R::madd(k[c::RHO1], ds1, R::madd(k[c::RHO2], ds2, day1 - day2));
-        [
-            d[s::V],
-            dax,
-            d[s::VY1],
-            day1,
-            d[s::VY2],
-            day2,
-            d[s::VP1],
-            dap1,
-            d[s::VP2],
-            dap2,
-        ]
+        body_tangent(k, da0, dw, [dw, dw], [aux[4], aux[5]], d)
     }
+}
+
+/// The bodies' part of the right-hand side (the module docs' arithmetic after `a_0`), shared
+/// with the planar model: the derivative of the first ten state components `y` (this model's
+/// state order) and the bearings' dead-zone values `[g_1, g_2]`, for the mesh acceleration
+/// `a0` (the rotations' part of `x''`), the normal mesh force `w` the bearings carry and the
+/// forces `w_rot = [w_1, w_2]` at the gears' base circles that the shafts see (`w` for this
+/// model; the planar model adds each gear's friction moment). `k` holds this model's constants
+/// from index 5 on (the mesh constants before them are not read).
+#[inline(always)]
+pub(crate) fn body_rhs<R: Arith>(k: &[R], a0: R, w: R, w_rot: [R; 2], y: &[R]) -> ([R; 10], [R; 2]) {
+    let g1 = dead_zone_edges(y[s::Y1], k[c::NCL1], k[c::CL1]);
+    let g2 = dead_zone_edges(y[s::Y2], k[c::NCL2], k[c::CL2]);
+    let ay1 = R::madd(
+        k[c::NMK1],
+        g1,
+        R::madd(k[c::NMG1], y[s::VY1], k[c::NMU1] * w),
+    );
+    let ay2 = R::madd(
+        k[c::NMK2],
+        g2,
+        R::madd(k[c::NMG2], y[s::VY2], k[c::MU2] * w),
+    );
+    let s1 = R::madd(k[c::SIG1], y[s::P1], k[c::GS1] * y[s::VP1]);
+    let s2 = R::madd(k[c::SIG2], y[s::P2], k[c::GS2] * y[s::VP2]);
+    let ap1 = R::madd(k[c::NA1], s1, R::madd(k[c::RHO1], w_rot[0], k[c::NRL1]));
+    let ap2 = R::madd(k[c::NA2], s2, R::madd(k[c::RHO2], w_rot[1], k[c::NRL2]));
+    let ax = a0 + R::madd(k[c::RHO1], s1, R::madd(k[c::RHO2], s2, ay1 - ay2));
+    (
+        [
+            y[s::V],
+            ax,
+            y[s::VY1],
+            ay1,
+            y[s::VY2],
+            ay2,
+            y[s::VP1],
+            ap1,
+            y[s::VP2],
+            ap2,
+        ],
+        [g1, g2],
+    )
+}
+
+/// The tangent of [`body_rhs`] (the same combinations) for the perturbations `da0`, `dw`,
+/// `dw_rot` of its inputs, the dead-zone values `dead` of the stage and the perturbation `d` of
+/// the first ten state components.
+#[inline(always)]
+pub(crate) fn body_tangent<R: Arith>(
+    k: &[R],
+    da0: R,
+    dw: R,
+    dw_rot: [R; 2],
+    dead: [R; 2],
+    d: &[R],
+) -> [R; 10] {
+    let dg1 = dead[0].nonzero_select(d[s::Y1]);
+    let dg2 = dead[1].nonzero_select(d[s::Y2]);
+    let day1 = R::madd(
+        k[c::NMK1],
+        dg1,
+        R::madd(k[c::NMG1], d[s::VY1], k[c::NMU1] * dw),
+    );
+    let day2 = R::madd(
+        k[c::NMK2],
+        dg2,
+        R::madd(k[c::NMG2], d[s::VY2], k[c::MU2] * dw),
+    );
+    let ds1 = R::madd(k[c::SIG1], d[s::P1], k[c::GS1] * d[s::VP1]);
+    let ds2 = R::madd(k[c::SIG2], d[s::P2], k[c::GS2] * d[s::VP2]);
+    let dap1 = R::madd(k[c::NA1], ds1, k[c::RHO1] * dw_rot[0]);
+    let dap2 = R::madd(k[c::NA2], ds2, k[c::RHO2] * dw_rot[1]);
+    let dax = da0 + R::madd(k[c::RHO1], ds1, R::madd(k[c::RHO2], ds2, day1 - day2));
+    [
+        d[s::V],
+        dax,
+        d[s::VY1],
+        day1,
+        d[s::VY2],
+        day2,
+        d[s::VP1],
+        dap1,
+        d[s::VP2],
+        dap2,
+    ]
 }

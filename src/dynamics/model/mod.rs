@@ -36,6 +36,7 @@ macro_rules! models {
             Pairwise: pairwise::PairwiseModel,
             Friction: friction::FrictionModel,
             Mdof: mdof::MdofModel,
+            Planar: planar::PlanarModel,
             Linear: linear::LinearModel,
         }
     };
@@ -134,6 +135,9 @@ pub struct ModelInputs {
     /// Whether it reads the lumped bearing and shaft parameters of the `[mdof]` section (the
     /// others see rigid bearings and no shafts).
     pub lumped: bool,
+    /// Whether the gear bodies also move across the line of action on the bearings (the
+    /// planar model: its linearisation, `gearwear modes`, has the `x_1`, `x_2` modes).
+    pub cross: bool,
 }
 
 impl ModelInputs {
@@ -141,6 +145,7 @@ impl ModelInputs {
     pub const MESH: ModelInputs = ModelInputs {
         stiffness: StiffnessInput::Mesh,
         lumped: false,
+        cross: false,
     };
 }
 
@@ -466,7 +471,8 @@ pub fn fastest_rate_check(
     // Trajectories of one ensemble mostly share their model parameters (a sweep of the
     // frequency or the load): one eigenvalue problem per distinct (model_params, damping,
     // table), the smallest mesh frequency (the longest step) of each checked.
-    let mut worst: HashMap<([u64; 16], u64, u32), (usize, f64)> = HashMap::new();
+    let mut worst: HashMap<([u64; super::params::MODEL_PARAMS], u64, u32), (usize, f64)> =
+        HashMap::new();
     for (i, p) in trajectories.iter().enumerate() {
         let key = (
             p.model_params.map(f64::to_bits),

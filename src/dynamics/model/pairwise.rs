@@ -105,6 +105,7 @@ impl<const RELIEF: bool> Model for Pairwise<RELIEF> {
     const INPUTS: super::ModelInputs = super::ModelInputs {
         stiffness: super::StiffnessInput::PerPair,
         lumped: false,
+        cross: false,
     };
     const SWEEPABLE: &'static [&'static str] = &["tip_relief_um"];
     type Lean = PairwiseNoRelief;

@@ -301,8 +301,18 @@ pub fn pair_arms(s: f64) -> (f64, f64) {
     }
     let u = s / EPS;
     let (x1, x2) = (0.2 + 0.5 * u, 0.7 - 0.5 * u);
-    let sg = ((x1 - x2) / 0.01).tanh();
+    let sg = pair_sign(s);
     (sg * x1, sg * x2)
+}
+
+/// The sliding sign of the synthetic pair at roll position `s` (the `fsign_j` channels): the
+/// factor of [`pair_arms`], 0 out of contact.
+pub fn pair_sign(s: f64) -> f64 {
+    if pair_k(s) == 0.0 {
+        return 0.0;
+    }
+    let u = s / EPS;
+    (((0.2 + 0.5 * u) - (0.7 - 0.5 * u)) / 0.01).tanh()
 }
 
 /// The synthetic pair's table with the channels of `model` (a per-pair model), picked by name
@@ -329,6 +339,8 @@ pub fn pair_table_for(
                     let arms = pair_arms(y + j as f64);
                     if c.starts_with("farm1_") {
                         arms.0
+                    } else if c.starts_with("fsign_") {
+                        pair_sign(y + j as f64)
                     } else {
                         assert!(c.starts_with("farm2_"), "unknown channel {c}");
                         arms.1

@@ -5,7 +5,7 @@
 
 use assert_cmd::Command;
 
-const MODELS: [&str; 5] = ["study", "pairwise", "friction", "mdof", "linear"];
+const MODELS: [&str; 6] = ["study", "pairwise", "friction", "mdof", "planar", "linear"];
 const COMMANDS: [&str; 6] = [
     "simulate", "ensemble", "response", "basins", "modes", "runup",
 ];

@@ -18,7 +18,7 @@ F64Array = npt.NDArray[np.float64]
 I64Array = npt.NDArray[np.int64]
 PathLike = Union[str, "os.PathLike[str]"]
 FourierLike = Union[PathLike, Mapping[str, Any]]
-Model = Literal["study", "pairwise", "friction", "mdof", "linear"]
+Model = Literal["study", "pairwise", "friction", "mdof", "planar", "linear"]
 
 class Config:
     """gearwear's whole configuration, validated (the study's pair by default).
