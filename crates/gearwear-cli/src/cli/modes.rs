@@ -126,6 +126,13 @@ pub fn run(a: Args, g: &Global) -> anyhow::Result<()> {
         opt(r.shaft_stiffness_n_m_per_rad.driving, "N m/rad"),
         opt(r.shaft_stiffness_n_m_per_rad.driven, "N m/rad"),
     );
+    if let Some(x) = &r.cross_bearing_stiffness_n_per_m {
+        println!(
+            "bearings across the line of action: {}, {} (- = rigid)",
+            opt(x.driving, "N/m"),
+            opt(x.driven, "N/m"),
+        );
+    }
     println!();
     println!(
         "mode  frequency_hz  w_h_ratio  shape ({})",
