@@ -566,3 +566,26 @@ fn the_cross_bearings_default_to_the_along_line_ones_and_are_checked_naming_the_
     );
     assert_eq!(ModelKind::Planar.sweepable(), ["friction_coefficient"]);
 }
+
+/// `model_params` grew from 16 to 24 entries: a model using at most 16 is written as before
+/// (so the files and run ids of the older models are unchanged), the planar model's 24 are
+/// written in full, and both read back to the same values.
+#[test]
+fn model_params_are_written_as_sixteen_entries_for_the_models_that_use_sixteen() {
+    let with = |mp: [f64; MODEL_PARAMS]| TrajectoryParams {
+        model_params: mp,
+        ..TrajectoryParams::study_light_load()
+    };
+    let mdof = with(
+        ModelKind::Mdof
+            .setup(&Config::default())
+            .unwrap()
+            .model_params,
+    );
+    let planar = with(planar_params(MdofConfig::default(), 0.05));
+    for (t, n) in [(mdof, 16), (planar, 24), (with([0.0; MODEL_PARAMS]), 16)] {
+        let v = serde_json::to_value(t).unwrap();
+        assert_eq!(v["model_params"].as_array().unwrap().len(), n);
+        assert_eq!(serde_json::from_value::<TrajectoryParams>(v).unwrap(), t);
+    }
+}
