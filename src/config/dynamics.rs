@@ -19,6 +19,7 @@ macro_rules! models {
             Pairwise: pairwise::PairwiseModel,
             Friction: friction::FrictionModel,
             Mdof: mdof::MdofModel,
+            Planar: planar::PlanarModel,
             Linear: linear::LinearModel,
         }
     };

@@ -1,4 +1,4 @@
-//! `[mdof]`: the bearings, shafts and extra inertias of the multi-degree-of-freedom model, as
+//! `[mdof]`: the bearings, shafts and extra inertias of the multi-degree-of-freedom models, as
 //! data with their ranges. The lumped system built from them is `crate::dynamics::lumped`.
 
 use crate::error::{Error, Result};
@@ -52,6 +52,13 @@ pub struct MdofConfig {
     /// Shaft damping ratio `zeta_s` (>= 0). Default 0.01.
     #[serde(deserialize_with = "exact_pair::deserialize")]
     pub shaft_damping_ratio: [f64; 2],
+    /// Bearing stiffness across the line of action, N/m (the planar model, `--model planar`;
+    /// as `bearing_stiffness_n_per_m`). Absent: the along-line values (isotropic bearings).
+    #[serde(skip_serializing_if = "Option::is_none", with = "maybe_infinite_opt")]
+    pub cross_bearing_stiffness_n_per_m: Option<[f64; 2]>,
+    /// Bearing damping ratio across the line of action (>= 0). Absent: the along-line ones.
+    #[serde(skip_serializing_if = "Option::is_none", with = "exact_pair_opt")]
+    pub cross_bearing_damping_ratio: Option<[f64; 2]>,
 }
 
 impl Default for MdofConfig {
@@ -64,6 +71,8 @@ impl Default for MdofConfig {
             load_inertia_kg_m2: None,
             shaft_stiffness_n_m_per_rad: [0.0; 2],
             shaft_damping_ratio: [DEFAULT_SHAFT_DAMPING_RATIO; 2],
+            cross_bearing_stiffness_n_per_m: None,
+            cross_bearing_damping_ratio: None,
         }
     }
 }
@@ -127,6 +136,35 @@ mod maybe_infinite {
     }
 }
 
+/// [`maybe_infinite`] for an optional pair (written only when given).
+mod maybe_infinite_opt {
+    use serde::{Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Option<[f64; 2]>, s: S) -> Result<S::Ok, S::Error> {
+        match v {
+            Some(v) => super::maybe_infinite::serialize(v, s),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        super::maybe_infinite::deserialize(d).map(Some)
+    }
+}
+
+/// [`exact_pair`] for an optional pair (written only when given).
+mod exact_pair_opt {
+    use serde::{Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(v: &Option<[f64; 2]>, s: S) -> Result<S::Ok, S::Error> {
+        v.serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<[f64; 2]>, D::Error> {
+        super::exact_pair::deserialize(d).map(Some)
+    }
+}
+
 /// Serde for a `[driving, driven]` pair of numbers that refuses any other length (serde's
 /// fixed-size arrays read the first two elements of a longer TOML array and ignore the rest).
 mod exact_pair {
@@ -153,25 +191,47 @@ impl MdofConfig {
         }
     }
 
+    /// The bearing stiffness across the line of action, N/m: the override, else the along-line
+    /// value (isotropic bearings).
+    pub fn cross_stiffness(&self) -> [f64; 2] {
+        self.cross_bearing_stiffness_n_per_m
+            .unwrap_or(self.bearing_stiffness_n_per_m)
+    }
+
+    /// The bearing damping ratio across the line of action: the override, else the along-line one.
+    pub fn cross_damping_ratio(&self) -> [f64; 2] {
+        self.cross_bearing_damping_ratio
+            .unwrap_or(self.bearing_damping_ratio)
+    }
+
     /// Reject bad values, naming the `mdof.*` key, the value and the allowed range.
     pub fn validate(&self) -> Result<()> {
         for (i, side) in SIDE.iter().enumerate() {
             let key = |k: &str| format!("mdof.{k}[{i}] ({side})");
             let k = self.bearing_stiffness_n_per_m[i];
-            if !(k == f64::INFINITY || (MIN_BEARING_N_PER_M..=MAX_BEARING_N_PER_M).contains(&k)) {
-                return Err(Error::invalid(
-                    key("bearing_stiffness_n_per_m"),
+            let stiffness = |name: &str, k: f64| {
+                if k == f64::INFINITY || (MIN_BEARING_N_PER_M..=MAX_BEARING_N_PER_M).contains(&k) {
+                    return Ok(());
+                }
+                Err(Error::invalid(
+                    key(name),
                     crate::error::fmt_num(k),
                     format!(
                         "[{MIN_BEARING_N_PER_M:e}, {MAX_BEARING_N_PER_M:e}] N/m, or inf for a \
                          rigid bearing (a stiffer one is rigid to the integrator's and the \
                          eigen-solver's precision)"
                     ),
-                ));
-            }
-            let z = self.bearing_damping_ratio[i];
-            if !(z.is_finite() && (0.0..=10.0).contains(&z)) {
-                return Err(Error::invalid(key("bearing_damping_ratio"), z, "[0, 10]"));
+                ))
+            };
+            stiffness("bearing_stiffness_n_per_m", k)?;
+            stiffness("cross_bearing_stiffness_n_per_m", self.cross_stiffness()[i])?;
+            for (name, z) in [
+                ("bearing_damping_ratio", self.bearing_damping_ratio[i]),
+                ("cross_bearing_damping_ratio", self.cross_damping_ratio()[i]),
+            ] {
+                if !(z.is_finite() && (0.0..=10.0).contains(&z)) {
+                    return Err(Error::invalid(key(name), z, "[0, 10]"));
+                }
             }
             let c = self.bearing_clearance_um[i];
             if !(c.is_finite() && (0.0..=10_000.0).contains(&c)) {

@@ -69,6 +69,16 @@ pub struct LumpedSystem {
     pub mesh_frequency_rad_s: f64,
     /// Driven-gear teeth (mesh frequency = teeth x driven speed).
     pub driven_teeth: u32,
+    /// Bearing stiffness across the line of action, N/m (`inf`: rigid; the planar model).
+    pub cross_bearing_stiffness_n_per_m: [f64; 2],
+    /// Bearing damping across the line of action, N s/m.
+    pub cross_bearing_damping_n_s_per_m: [f64; 2],
+    /// Whether the gear bodies move across the line of action too (`x_1`, `x_2` in
+    /// [`LumpedSystem::mass_stiffness`]): the models whose [`ModelInputs::cross`] says so
+    /// (set by [`system_for`]).
+    ///
+    /// [`ModelInputs::cross`]: crate::dynamics::model::ModelInputs::cross
+    pub planar: bool,
 }
 
 impl LumpedSystem {
@@ -97,13 +107,17 @@ impl LumpedSystem {
         });
         let ends = [m.motor_inertia_kg_m2, m.load_inertia_kg_m2];
         let kb = m.bearing_stiffness_n_per_m;
-        let bearing_damping_n_s_per_m = [0, 1].map(|i| {
-            if kb[i].is_finite() {
-                2.0 * m.bearing_damping_ratio[i] * (kb[i] * masses_kg[i]).sqrt()
-            } else {
-                0.0
-            }
-        });
+        // c_b = 2 zeta_b sqrt(k_b m_gear), 0 for a rigid bearing.
+        let damping = |k: [f64; 2], z: [f64; 2]| {
+            [0, 1].map(|i| {
+                if k[i].is_finite() {
+                    2.0 * z[i] * (k[i] * masses_kg[i]).sqrt()
+                } else {
+                    0.0
+                }
+            })
+        };
+        let bearing_damping_n_s_per_m = damping(kb, m.bearing_damping_ratio);
         let shaft_damping_n_m_s_per_rad = [0, 1].map(|i| match ends[i] {
             Some(j) => {
                 let gi = r.inertia_kg_m2[i];
@@ -128,6 +142,9 @@ impl LumpedSystem {
             omega_n_rad_s: r.nondimensional.omega_n_rad_s,
             mesh_frequency_rad_s: r.nondimensional.omega_h_rad_s,
             driven_teeth: pair.driven.teeth,
+            cross_bearing_stiffness_n_per_m: m.cross_stiffness(),
+            cross_bearing_damping_n_s_per_m: damping(m.cross_stiffness(), m.cross_damping_ratio()),
+            planar: false,
         };
         sys.check_conditioning()?;
         Ok(sys)
@@ -178,7 +195,7 @@ impl LumpedSystem {
     /// the degree-of-freedom names, the mass matrix `M` and the stiffness matrix `K`
     /// (kg and kg m^2; N/m, N m/rad and N for the couplings). Coordinates: `theta_m` (with a
     /// motor shaft), `theta_1`, `theta_2`, `theta_L` (with a load shaft), `y_1`, `y_2` (with
-    /// finite bearings); bearings with a clearance linearised as loaded (outside the
+    /// finite bearings), `x_1`, `x_2` (the planar system's finite cross bearings); bearings with a clearance linearised as loaded (outside the
     /// clearance). The potential is `K_m delta^2 / 2 + sum k_bi y_i^2 / 2 + sum k_si phi_i^2 / 2`,
     /// `delta = r_b1 theta_1 - r_b2 theta_2 + y_1 - y_2`.
     pub fn mass_stiffness(&self) -> (Vec<&'static str>, DMatrix<f64>, DMatrix<f64>) {
@@ -203,6 +220,12 @@ impl LumpedSystem {
                 mass.push(self.masses_kg[i]);
             }
         }
+        for (i, n) in ["x_1", "x_2"].into_iter().enumerate() {
+            if self.planar && self.cross_bearing_stiffness_n_per_m[i].is_finite() {
+                names.push(n);
+                mass.push(self.masses_kg[i]);
+            }
+        }
         let n = names.len();
         let m = DMatrix::from_diagonal(&nalgebra::DVector::from_vec(mass));
         let mut k = DMatrix::zeros(n, n);
@@ -220,6 +243,14 @@ impl LumpedSystem {
         for (i, nm) in ["y_1", "y_2"].into_iter().enumerate() {
             if let Some(j) = idx(&names, nm) {
                 k[(j, j)] += self.bearing_stiffness_n_per_m[i];
+            }
+        }
+        // Across the line of action only the bearings hold the bodies: the normal mesh force
+        // does not depend on x_i, and friction (non-conservative, mu F_j sgn(u_s)) is left out
+        // of the undamped linearisation, so the x modes are m_i x_i'' + k_xi x_i = 0.
+        for (i, nm) in ["x_1", "x_2"].into_iter().enumerate() {
+            if let Some(j) = idx(&names, nm) {
+                k[(j, j)] += self.cross_bearing_stiffness_n_per_m[i];
             }
         }
         for (i, (a, b)) in [("theta_m", "theta_1"), ("theta_2", "theta_L")]
@@ -321,6 +352,10 @@ pub struct ModesReport {
     pub mesh_frequency_hz: f64,
     /// Driven-gear teeth `z_2`.
     pub driven_teeth: u32,
+    /// Bearing stiffness across the line of action, N/m (the planar system only; a side
+    /// omitted: rigid).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cross_bearing_stiffness_n_per_m: Option<Sides>,
     /// Speeds at which the first `harmonics` mesh harmonics meet each natural frequency.
     pub campbell: Vec<Crossing>,
 }
@@ -402,16 +437,23 @@ impl ModesReport {
             omega_n_hz: sys.omega_n_rad_s / tau,
             mesh_frequency_hz: sys.mesh_frequency_rad_s / tau,
             driven_teeth: z2,
+            cross_bearing_stiffness_n_per_m: sys
+                .planar
+                .then(|| Sides::of(sys.cross_bearing_stiffness_n_per_m.map(finite))),
             campbell,
         }
     }
 }
 
-/// The lumped system a model sees for `config`: the `[mdof]` section for `mdof`, rigid
+/// The lumped system a model sees for `config`: the `[mdof]` section for `mdof` (and across the
+/// line of action too for `planar`), rigid
 /// bearings and no shafts (the single-degree-of-freedom system) for the others.
 pub fn system_for(config: &Config, model: super::ModelKind) -> Result<LumpedSystem> {
     if model.inputs().lumped {
-        LumpedSystem::from_config(config)
+        let mut sys = LumpedSystem::from_config(config)?;
+        sys.planar = model.inputs().cross;
+        sys.check_conditioning()?;
+        Ok(sys)
     } else {
         let c = Config {
             mdof: MdofConfig::rigid(),
