@@ -6,6 +6,7 @@ pub mod classify_points;
 pub mod config_toml;
 pub mod contact_out;
 pub mod duty_dynamic_out;
+pub mod dynamic_wear_out;
 pub mod response_out;
 pub mod runup_ensemble;
 pub mod runup_inputs;

@@ -385,3 +385,181 @@ fn profile(pair: &GearPair, snap: &crate::wear::WearSnapshot) -> Profile {
         driven_root_um: r2,
     }
 }
+
+impl WearInputs {
+    /// The wear coefficient after an optional calibration (`--calibrate-reduction` or
+    /// `--calibrate-depth` at `--at`, by the quasi-static run), set in `config`; returns what
+    /// was calibrated to, for the text.
+    pub fn calibrate(&self, config: &mut Config) -> Result<Option<String>> {
+        if self.at.is_some() && self.calibrate_reduction.is_none() && self.calibrate_depth.is_none()
+        {
+            return Err(Error::invalid(
+                "--at",
+                self.at.unwrap_or(0.0),
+                "only with --calibrate-reduction or --calibrate-depth",
+            ));
+        }
+        Ok(
+            match (self.calibrate_reduction, self.calibrate_depth, self.at) {
+                (Some(pct), _, Some(at)) => {
+                    let c = calibrate(config, pct, at)?;
+                    config.wear.wear_coefficient_m2_per_n = c.wear_coefficient_m2_per_n;
+                    Some(format!("reduction {pct} % at {at:e} cycles (quasi-static)"))
+                }
+                (_, Some(um), Some(at)) => {
+                    let c = calibrate_depth(config, um, at, self.depth_measure)?;
+                    config.wear.wear_coefficient_m2_per_n = c.wear_coefficient_m2_per_n;
+                    Some(format!(
+                        "{} depth {um} µm at {at:e} cycles (quasi-static)",
+                        self.depth_measure
+                    ))
+                }
+                _ => None,
+            },
+        )
+    }
+}
+
+/// The inputs of `gearwear wear --dynamic`'s loop, as its flags give them (`None`: the
+/// configuration's `[dynamics]` value or the loop's default).
+#[derive(Debug, Clone, Default)]
+pub struct DynamicInputs {
+    /// `--blocks K`: uniform blocks.
+    pub blocks: Option<usize>,
+    /// `--block-cycles N`: uniform blocks of N cycles.
+    pub block_cycles: Option<f64>,
+    /// `--load`.
+    pub load: Option<f64>,
+    /// `--omega`.
+    pub omega: Option<f64>,
+    /// `--damping`.
+    pub damping: Option<f64>,
+    /// `--fh`.
+    pub fh: Option<f64>,
+    /// `--backlash`.
+    pub backlash: Option<f64>,
+    /// `--x0`.
+    pub x0: Option<f64>,
+    /// `--v0`.
+    pub v0: Option<f64>,
+    /// `--periods` per block.
+    pub periods: Option<u64>,
+    /// `--transient` per block.
+    pub transient: Option<u64>,
+    /// `--steps-per-period`.
+    pub steps_per_period: Option<u64>,
+    /// `--series-periods` the forces are averaged over (default 240).
+    pub series_periods: Option<u64>,
+    /// `--exact-every R`: the exact worn stiffness every R-th block.
+    pub exact_every: usize,
+    /// `--check-convergence`.
+    pub check_convergence: bool,
+    /// `--wear-tol` of the adaptive blocks.
+    pub wear_tol: Option<f64>,
+    /// `--regime-resolution` of the located transitions.
+    pub regime_resolution: Option<f64>,
+}
+
+/// A whole-number flag as `u32`, naming the flag when it does not fit.
+fn u32_input(flag: &str, v: Option<u64>, default: u32) -> Result<u32> {
+    match v {
+        None => Ok(default),
+        Some(n) => u32::try_from(n)
+            .map_err(|_| Error::invalid(flag, n, format!("integer in [0, {}]", u32::MAX))),
+    }
+}
+
+impl DynamicInputs {
+    /// The loop's spec over `cycles` for `config` (after any calibration): every flag checked,
+    /// naming it.
+    pub fn spec(
+        &self,
+        config: &Config,
+        cycles: f64,
+    ) -> Result<crate::wear::dynamic::DynamicWearSpec> {
+        use crate::config::param::Param;
+        use crate::dynamics::TrajectoryParams;
+        let blocks = crate::wear::dynamic::check_blocks(cycles, self.blocks, self.block_cycles)?;
+        let uniform = self.blocks.is_some() || self.block_cycles.is_some();
+        let adaptive = if uniform {
+            None
+        } else {
+            Some(crate::wear::dynamic::adaptive::AdaptiveSpec::new(
+                self.wear_tol
+                    .unwrap_or(crate::wear::dynamic::adaptive::DEFAULT_WEAR_TOL),
+                self.regime_resolution
+                    .unwrap_or(crate::wear::dynamic::adaptive::DEFAULT_REGIME_RESOLUTION),
+            )?)
+        };
+        let d = &config.dynamics;
+        for (p, flag, v) in [
+            (Param::Load, "--load", self.load),
+            (Param::Damping, "--damping", self.damping),
+            (Param::Fh, "--fh", self.fh),
+            (Param::Omega, "--omega", self.omega),
+            (Param::Backlash, "--backlash", self.backlash),
+            (Param::X0, "--x0", self.x0),
+            (Param::V0, "--v0", self.v0),
+        ] {
+            if let Some(v) = v {
+                p.check(flag, v)?;
+            }
+        }
+        let params = TrajectoryParams {
+            load: self.load.unwrap_or(d.load),
+            damping: self.damping.unwrap_or(d.damping),
+            fh: self.fh.unwrap_or(d.fh),
+            omega: self.omega.unwrap_or(d.omega),
+            backlash: self.backlash.unwrap_or(d.backlash),
+            x0: self.x0.unwrap_or(d.x0),
+            v0: self.v0.unwrap_or(d.v0),
+            ..d.params()
+        };
+        params.validate(1)?;
+        let steps = u32_input(
+            "--steps-per-period",
+            self.steps_per_period,
+            d.steps_per_period,
+        )?;
+        let (lo, hi) = crate::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
+        if !(lo..=hi).contains(&steps) {
+            return Err(Error::invalid(
+                "--steps-per-period",
+                steps,
+                format!("integer in [{lo}, {hi}]"),
+            ));
+        }
+        let periods = u32_input("--periods", self.periods, d.periods)?;
+        let transient = u32_input("--transient", self.transient, d.transient)?;
+        if periods == 0 {
+            return Err(Error::invalid("--periods", periods, ">= 1"));
+        }
+        if transient >= periods {
+            return Err(Error::invalid(
+                "--transient",
+                transient,
+                format!("< --periods ({periods})"),
+            ));
+        }
+        let series_periods = u32_input("--series-periods", self.series_periods, 240)?;
+        if series_periods == 0 {
+            return Err(Error::invalid("--series-periods", series_periods, ">= 1"));
+        }
+        Ok(crate::wear::dynamic::DynamicWearSpec {
+            cycles,
+            blocks,
+            exact_every: self.exact_every,
+            params,
+            psi_rad: d.psi_rad,
+            settings: crate::dynamics::IntegrationSettings {
+                steps_per_period: steps,
+                periods,
+                transient,
+                ..crate::dynamics::IntegrationSettings::default()
+            },
+            series_periods,
+            check_convergence: self.check_convergence,
+            adaptive,
+        })
+    }
+}

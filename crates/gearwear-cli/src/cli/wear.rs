@@ -4,13 +4,11 @@
 use super::Global;
 use gearwear::config::Config;
 use gearwear::error::Error;
-use gearwear::io::csv::{Cell, CsvTable};
-use gearwear::plot::Plot;
-use gearwear::study::wear_command::WearInputs;
+use gearwear::study::wear_command::{DynamicInputs, WearInputs};
 use gearwear::wear::duty_cycle::total_cycles;
 use gearwear::wear::duty_cycle_csv;
-use gearwear::wear::{calibrate, calibrate_depth, check_cycles, DepthMeasure};
-use std::path::{Path, PathBuf};
+use gearwear::wear::{check_cycles, DepthMeasure};
+use std::path::PathBuf;
 
 /// Flags of `gearwear wear`.
 #[derive(Debug, clap::Args)]
@@ -221,17 +219,7 @@ pub fn run(args: Args, g: &Global) -> anyhow::Result<()> {
     if args.dynamic {
         return run_dynamic(&args, config, cycles);
     }
-    let inputs = WearInputs {
-        steps: args.steps,
-        wear_tol: args.dyn_args.wear_tol,
-        check_convergence: args.dyn_args.check_convergence,
-        report_at: args.report_at.clone(),
-        calibrate_reduction: args.calibrate_reduction,
-        calibrate_depth: args.calibrate_depth,
-        depth_measure: args.depth_measure,
-        at: args.at,
-        equivalent_torque: args.equivalent_torque,
-    };
+    let inputs = wear_inputs(&args);
     let run = inputs.run(config, cycles, classes)?;
     if let Some(dir) = &args.out {
         run.write(dir)?;
@@ -266,127 +254,46 @@ fn refuse_with_duty_cycle(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-fn u32_flag(flag: &str, v: Option<u64>, default: u32) -> anyhow::Result<u32> {
-    match v {
-        None => Ok(default),
-        Some(n) => u32::try_from(n)
-            .map_err(|_| Error::invalid(flag, n, format!("integer in [0, {}]", u32::MAX)).into()),
+/// The quasi-static run's inputs (also the calibration's of `--dynamic`).
+fn wear_inputs(args: &Args) -> WearInputs {
+    WearInputs {
+        steps: args.steps,
+        wear_tol: args.dyn_args.wear_tol,
+        check_convergence: args.dyn_args.check_convergence,
+        report_at: args.report_at.clone(),
+        calibrate_reduction: args.calibrate_reduction,
+        calibrate_depth: args.calibrate_depth,
+        depth_measure: args.depth_measure,
+        at: args.at,
+        equivalent_torque: args.equivalent_torque,
     }
-}
-
-/// The wear coefficient after an optional calibration (the flags of the quasi-static run).
-fn calibrated(args: &Args, config: &mut Config) -> anyhow::Result<Option<String>> {
-    if args.at.is_some() && args.calibrate_reduction.is_none() && args.calibrate_depth.is_none() {
-        return Err(Error::invalid(
-            "--at",
-            args.at.unwrap_or(0.0),
-            "only with --calibrate-reduction or --calibrate-depth",
-        )
-        .into());
-    }
-    Ok(
-        match (args.calibrate_reduction, args.calibrate_depth, args.at) {
-            (Some(pct), _, Some(at)) => {
-                let c = calibrate(config, pct, at)?;
-                config.wear.wear_coefficient_m2_per_n = c.wear_coefficient_m2_per_n;
-                Some(format!("reduction {pct} % at {at:e} cycles (quasi-static)"))
-            }
-            (_, Some(um), Some(at)) => {
-                let c = calibrate_depth(config, um, at, args.depth_measure)?;
-                config.wear.wear_coefficient_m2_per_n = c.wear_coefficient_m2_per_n;
-                Some(format!(
-                    "{} depth {um} µm at {at:e} cycles (quasi-static)",
-                    args.depth_measure
-                ))
-            }
-            _ => None,
-        },
-    )
 }
 
 /// `gearwear wear --dynamic`.
 fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<()> {
-    use gearwear::config::param::Param;
-    use gearwear::dynamics::TrajectoryParams;
-    use gearwear::wear::dynamic;
     let a = &args.dyn_args;
-    let blocks = dynamic::check_blocks(cycles, a.blocks, a.block_cycles)?;
-    let uniform = a.blocks.is_some() || a.block_cycles.is_some();
-    let adaptive = if uniform {
-        None
-    } else {
-        Some(dynamic::adaptive::AdaptiveSpec::new(
-            a.wear_tol.unwrap_or(dynamic::adaptive::DEFAULT_WEAR_TOL),
-            a.regime_resolution
-                .unwrap_or(dynamic::adaptive::DEFAULT_REGIME_RESOLUTION),
-        )?)
-    };
-    let calibration = calibrated(args, &mut config)?;
-    let d = &config.dynamics;
-    for (p, flag, v) in [
-        (Param::Load, "--load", a.load),
-        (Param::Damping, "--damping", a.damping),
-        (Param::Fh, "--fh", a.fh),
-        (Param::Omega, "--omega", a.omega),
-        (Param::Backlash, "--backlash", a.backlash),
-        (Param::X0, "--x0", a.x0),
-        (Param::V0, "--v0", a.v0),
-    ] {
-        if let Some(v) = v {
-            p.check(flag, v)?;
-        }
-    }
-    let params = TrajectoryParams {
-        load: a.load.unwrap_or(d.load),
-        damping: a.damping.unwrap_or(d.damping),
-        fh: a.fh.unwrap_or(d.fh),
-        omega: a.omega.unwrap_or(d.omega),
-        backlash: a.backlash.unwrap_or(d.backlash),
-        x0: a.x0.unwrap_or(d.x0),
-        v0: a.v0.unwrap_or(d.v0),
-        ..d.params()
-    };
-    params.validate(1)?;
-    let steps = u32_flag("--steps-per-period", a.steps_per_period, d.steps_per_period)?;
-    let (lo, hi) = gearwear::dynamics::nodes::STEPS_PER_PERIOD_RANGE;
-    if !(lo..=hi).contains(&steps) {
-        return Err(Error::invalid(
-            "--steps-per-period",
-            steps,
-            format!("integer in [{lo}, {hi}]"),
-        )
-        .into());
-    }
-    let periods = u32_flag("--periods", a.periods, d.periods)?;
-    let transient = u32_flag("--transient", a.transient, d.transient)?;
-    if periods == 0 {
-        return Err(Error::invalid("--periods", periods, ">= 1").into());
-    }
-    if transient >= periods {
-        return Err(
-            Error::invalid("--transient", transient, format!("< --periods ({periods})")).into(),
-        );
-    }
-    let series_periods = u32_flag("--series-periods", a.series_periods, 240)?;
-    if series_periods == 0 {
-        return Err(Error::invalid("--series-periods", series_periods, ">= 1").into());
-    }
-    let spec = dynamic::DynamicWearSpec {
-        cycles,
-        blocks,
+    // The loop's flags first (they do not read the wear coefficient), then the calibration.
+    let spec = DynamicInputs {
+        blocks: a.blocks,
+        block_cycles: a.block_cycles,
+        load: a.load,
+        omega: a.omega,
+        damping: a.damping,
+        fh: a.fh,
+        backlash: a.backlash,
+        x0: a.x0,
+        v0: a.v0,
+        periods: a.periods,
+        transient: a.transient,
+        steps_per_period: a.steps_per_period,
+        series_periods: a.series_periods,
         exact_every: a.exact_every,
-        params,
-        psi_rad: d.psi_rad,
-        settings: gearwear::dynamics::IntegrationSettings {
-            steps_per_period: steps,
-            periods,
-            transient,
-            ..gearwear::dynamics::IntegrationSettings::default()
-        },
-        series_periods,
         check_convergence: a.check_convergence,
-        adaptive,
-    };
+        wear_tol: a.wear_tol,
+        regime_resolution: a.regime_resolution,
+    }
+    .spec(&config, cycles)?;
+    let calibration = wear_inputs(args).calibrate(&mut config)?;
     if let (Some(n), Some(_)) = (a.scenarios, &config.duty_cycle) {
         return super::wear_duty::run_scenarios(args, &config, &spec, n);
     }
@@ -396,304 +303,19 @@ fn run_dynamic(args: &Args, mut config: Config, cycles: f64) -> anyhow::Result<(
     if config.duty_cycle.is_some() {
         return super::wear_duty::run(args, &config, &spec);
     }
-    let result = dynamic::run(&config, &spec, &gearwear::backend::CpuBackend::new())?;
+    let result =
+        gearwear::wear::dynamic::run(&config, &spec, &gearwear::backend::CpuBackend::new())?;
     if let Some(dir) = &args.out {
-        write_dynamic(dir, &result)?;
+        result.write(dir)?;
     }
     if args.json {
         println!("{}", serde_json::to_string_pretty(&result)?);
-        return Ok(());
-    }
-    let p = &result.parameters;
-    println!(
-        "Dynamic wear loop: k_w = {:.6e} m^2/N{}, {:e} cycles in {} blocks of {:e}",
-        result.wear_coefficient_m2_per_n,
-        calibration.map_or(String::new(), |c| format!(" (calibrated: {c})")),
-        p.cycles,
-        p.blocks,
-        p.block_cycles
-    );
-    println!(
-        "  pair-wise model: F_m = {} (stands for F_n = {:.2} N), w_h = {}, xi = {}, f_h = {}, b = {}; \
-         S = {}, {} periods per block ({} transient), forces averaged over {} periods",
-        p.load, p.normal_force_n, p.omega, p.damping, p.fh, p.backlash, p.steps_per_period,
-        p.periods, p.transient, p.series_periods
-    );
-    println!(
-        "  {:>11}  {:>10}  {:>9}  {:>14}  {:>9}  {:>7}  {:>7}  {:>7}  {:>10}",
-        "cycles", "STE p-p µm", "k loss %", "class", "lyap/T", "DF", "loss", "back", "max wear µm"
-    );
-    // The comparison loops share the dynamic loop's block ends only with uniform blocks.
-    let same = result.adaptive.is_none();
-    for (i, b) in result.blocks.iter().enumerate() {
-        let (q, c) = (
-            &result.quasi_static_blocks[if same {
-                i
-            } else {
-                result.quasi_static_blocks.len() - 1
-            }],
-            &result.static_contact_blocks[if same {
-                i
-            } else {
-                result.static_contact_blocks.len() - 1
-            }],
-        );
-        if !same && i + 1 == result.blocks.len() {
-            println!("  (the last row's comparison: quasi-static and static contact at the end of the run)");
-        }
-        println!(
-            "  {:>11.4e}  {:>10.3}  {:>9.4}  {:>14}  {:>9}  {:>7.3}  {:>7.3}  {:>7.3}  {:>10.3}{}",
-            b.cycles,
-            b.ste_peak_to_peak_um,
-            b.stiffness_reduction_percent,
-            dynamic::class_label(&b.class, b.period),
-            b.lyapunov_per_period
-                .map_or("-".into(), |l| format!("{l:.4}")),
-            b.dynamic_factor,
-            b.contact_loss_fraction,
-            b.back_contact_fraction,
-            b.max_wear_depth_um,
-            if same || i + 1 == result.blocks.len() {
-                format!(
-                    "  (quasi-static {:.3}, static contact {:.3})",
-                    q.max_wear_depth_um, c.max_wear_depth_um
-                )
-            } else {
-                String::new()
-            }
+    } else {
+        print!(
+            "{}",
+            result.text(calibration.as_deref(), args.out.as_deref())
         );
     }
-    if let Some(c) = &result.convergence {
-        println!(
-            "  convergence in dN: K = {}: max wear {:.3} µm, {}; 2K = {}: {:.3} µm, {}; \
-             profiles differ by up to {:.3} µm ({:.2} % of the largest depth){}",
-            c.at_k.blocks,
-            c.at_k.max_wear_depth_um,
-            c.at_k.class,
-            c.at_2k.blocks,
-            c.at_2k.max_wear_depth_um,
-            c.at_2k.class,
-            c.profile_max_difference_um,
-            100.0 * c.profile_relative_difference,
-            if c.profile_relative_difference > 0.05 || !c.class_unchanged {
-                ": NOT converged, use more blocks"
-            } else {
-                ""
-            }
-        );
-    }
-    if let Some(ad) = &result.adaptive {
-        print_adaptive(ad);
-    }
-    println!(
-        "  fast worn stiffness: largest measured relative error {:.2e} (bound {:.0e})",
-        p.fast_stiffness_max_relative_error, p.fast_stiffness_bound
-    );
-    if let Some(dir) = &args.out {
-        println!(
-            "  wrote CSV, SVG and dynamic_wear.json to {}",
-            dir.display()
-        );
-    }
-    Ok(())
-}
-
-/// The adaptive controller's lines of the text output.
-fn print_adaptive(ad: &gearwear::wear::dynamic::adaptive::AdaptiveReport) {
-    let st = &ad.stats;
-    println!(
-        "  adaptive blocks: --wear-tol {} (floor F_m l = {:.3} um): {} accepted, {} rejected, \
-         {} force evaluations ({} locating transitions), block {:.3e} .. {:.3e} cycles",
-        ad.wear_tol,
-        ad.deflection_floor_um,
-        st.accepted,
-        st.rejected,
-        st.evaluations,
-        st.bisection_evaluations,
-        st.step_cycles_range[0],
-        st.step_cycles_range[1]
-    );
-    for t in &ad.transitions {
-        println!(
-            "  transition {} -> {}{}: between {:.4e} and {:.4e} cycles",
-            t.from,
-            t.to,
-            if t.multistable {
-                format!(" (multistable band, {} switches)", t.switches)
-            } else {
-                String::new()
-            },
-            t.cycles_low,
-            t.cycles_high
-        );
-    }
-    if let Some(c) = &ad.check {
-        println!(
-            "  check at --wear-tol {}: {} accepted, profiles differ by {:.3} um ({:.2} %), \
-             regimes {}{}",
-            c.wear_tol,
-            c.accepted_steps,
-            c.profile_max_difference_um,
-            100.0 * c.profile_relative_difference,
-            if c.regimes_match {
-                "the same"
-            } else {
-                "differ"
-            },
-            c.transition_max_relative_shift
-                .map_or(String::new(), |s| format!(
-                    ", transitions within {:.1} %",
-                    100.0 * s
-                ))
-        );
-    }
-    println!("  {}", ad.verdict);
-}
-
-fn write_dynamic(dir: &Path, r: &gearwear::wear::dynamic::DynamicWearResult) -> anyhow::Result<()> {
-    use gearwear::wear::dynamic::{class_label, PairProfiles};
-    std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    let mut t = CsvTable::new(&[
-        "source",
-        "cycles",
-        "ste_peak_to_peak_um",
-        "stiffness_reduction_percent",
-        "class",
-        "lyapunov_per_period",
-        "dynamic_factor",
-        "contact_loss_fraction",
-        "back_contact_fraction",
-        "max_wear_depth_um",
-    ]);
-    for (src, blocks) in [
-        ("dynamic", &r.blocks),
-        ("quasi-static", &r.quasi_static_blocks),
-        ("static-contact", &r.static_contact_blocks),
-    ] {
-        for b in blocks {
-            t.push(vec![
-                Cell::from(src),
-                Cell::Num(b.cycles),
-                Cell::Num(b.ste_peak_to_peak_um),
-                Cell::Num(b.stiffness_reduction_percent),
-                Cell::from(class_label(&b.class, b.period).as_str()),
-                b.lyapunov_per_period.map_or(Cell::from(""), Cell::Num),
-                Cell::Num(b.dynamic_factor),
-                Cell::Num(b.contact_loss_fraction),
-                Cell::Num(b.back_contact_fraction),
-                Cell::Num(b.max_wear_depth_um),
-            ]);
-        }
-    }
-    t.write(&dir.join("blocks.csv"))?;
-    let mut t = CsvTable::new(&["source", "gear", "roll_angle_rad", "depth_um"]);
-    let rows = |t: &mut CsvTable, src: &str, p: &PairProfiles| {
-        for (gear, g) in [("driving", &p.driving), ("driven", &p.driven)] {
-            for (a, d) in g.roll_angle_rad.iter().zip(&g.depth_um) {
-                t.push(vec![
-                    Cell::from(src),
-                    Cell::from(gear),
-                    Cell::Num(*a),
-                    Cell::Num(*d),
-                ]);
-            }
-        }
-    };
-    rows(&mut t, "quasi-static", &r.profiles.quasi_static);
-    rows(&mut t, "dynamic", &r.profiles.dynamic);
-    rows(&mut t, "static-contact", &r.profiles.static_contact);
-    t.write(&dir.join("profiles.csv"))?;
-    let mut plot = Plot::new(
-        "Wear depth after the run: dynamic and quasi-static load",
-        "roll angle of the involute (rad)",
-        "wear depth (µm)",
-    );
-    for (src, p) in [
-        ("dynamic", &r.profiles.dynamic),
-        ("quasi-static", &r.profiles.quasi_static),
-        ("static contact", &r.profiles.static_contact),
-    ] {
-        for (gear, g) in [("driving", &p.driving), ("driven", &p.driven)] {
-            plot = plot.line(
-                &format!("{gear}, {src}"),
-                g.roll_angle_rad
-                    .iter()
-                    .copied()
-                    .zip(g.depth_um.iter().copied())
-                    .collect(),
-            );
-        }
-    }
-    plot.save_svg(&dir.join("profiles.svg"))?;
-    type Fig = fn(&gearwear::wear::dynamic::BlockReport) -> f64;
-    let figs: [(&str, &str, Fig); 5] = [
-        ("ste", "STE peak-to-peak (µm)", |b| b.ste_peak_to_peak_um),
-        ("stiffness_loss", "mean-stiffness loss (%)", |b| {
-            b.stiffness_reduction_percent
-        }),
-        ("dynamic_factor", "dynamic factor (-)", |b| b.dynamic_factor),
-        (
-            "contact_loss",
-            "fraction of the period without contact (-)",
-            |b| b.contact_loss_fraction,
-        ),
-        ("max_wear", "largest wear depth (µm)", |b| {
-            b.max_wear_depth_um
-        }),
-    ];
-    for (name, label, f) in figs {
-        let mut plot = Plot::new(
-            &format!("Dynamic wear loop: {label} against cycles"),
-            "cycles (driven-gear load cycles)",
-            label,
-        )
-        .line(
-            "dynamic",
-            r.blocks.iter().map(|b| (b.cycles, f(b))).collect(),
-        );
-        if name == "ste" || name == "stiffness_loss" || name == "max_wear" {
-            plot = plot
-                .line(
-                    "quasi-static",
-                    r.quasi_static_blocks
-                        .iter()
-                        .map(|b| (b.cycles, f(b)))
-                        .collect(),
-                )
-                .line(
-                    "static contact",
-                    r.static_contact_blocks
-                        .iter()
-                        .map(|b| (b.cycles, f(b)))
-                        .collect(),
-                );
-        }
-        if name == "contact_loss" {
-            plot = plot.line(
-                "back-side contact",
-                r.blocks
-                    .iter()
-                    .map(|b| (b.cycles, b.back_contact_fraction))
-                    .collect(),
-            );
-        }
-        plot.save_svg(&dir.join(format!("{name}.svg")))?;
-    }
-    let mut plot = Plot::new(
-        "Dynamic wear loop: largest Lyapunov exponent per mesh period against cycles",
-        "cycles (driven-gear load cycles)",
-        "Lyapunov exponent per period (-)",
-    );
-    plot = plot.points(
-        "",
-        r.blocks
-            .iter()
-            .filter_map(|b| b.lyapunov_per_period.map(|l| (b.cycles, l)))
-            .collect(),
-        3,
-    );
-    plot.save_svg(&dir.join("lyapunov.svg"))?;
-    gearwear::io::write_json_atomic(&dir.join("dynamic_wear.json"), r)?;
     Ok(())
 }
 
