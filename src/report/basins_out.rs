@@ -3,11 +3,13 @@
 //! settings), the basin images (PNG, one colour per attractor, grey for diverged), the fractions
 //! continued (SVG), `labels.u16` (every initial state's attractor), and the text summary.
 
+#[cfg(feature = "plot")]
 use crate::basins::catalogue::DIVERGED;
 use crate::basins::command::{BasinsResult, BasinsRun};
 use crate::basins::continuation::Continuation;
 use crate::basins::BasinMap;
 use crate::error::Result;
+#[cfg(feature = "plot")]
 use crate::plot::raster::{category_color, CategoryRaster, LegendEntry};
 use crate::plot::Plot;
 use std::fmt::Write as _;
@@ -29,7 +31,7 @@ impl BasinsRun {
         let extra = if labels { ", labels.u16" } else { "" };
         match &self.result {
             BasinsResult::Single(map) => {
-                raster(map, None, &title(self, None))?.save_png(&dir.join("basins.png"))?;
+                save_basin_png(map, None, &title(self, None), &dir.join("basins.png"))?;
                 if labels {
                     write_labels(&dir.join("labels.u16"), &[map])?;
                 }
@@ -41,8 +43,7 @@ impl BasinsRun {
             BasinsResult::Continued(which, c) => {
                 for (k, m) in c.maps.iter().enumerate() {
                     let t = title(self, Some((which.name(), c.values[k])));
-                    raster(m, Some(&c.ids[k]), &t)?
-                        .save_png(&dir.join(format!("basins_{k}.png")))?;
+                    save_basin_png(m, Some(&c.ids[k]), &t, &dir.join(format!("basins_{k}.png")))?;
                 }
                 fractions_plot(c)?.save_svg(&dir.join("basin_fractions.svg"))?;
                 if labels {
@@ -117,6 +118,23 @@ fn title(run: &BasinsRun, at: Option<(&str, f64)>) -> String {
 }
 
 /// The basin image: colour of global id (or local id) per attractor, grey for diverged.
+/// Write the basin image of `map` to `path` as PNG.
+#[cfg(feature = "plot")]
+fn save_basin_png(map: &BasinMap, global: Option<&[u32]>, title: &str, path: &Path) -> Result<()> {
+    raster(map, global, title)?.save_png(path)
+}
+
+/// Without the `plot` feature there is no PNG renderer: an error that says so.
+#[cfg(not(feature = "plot"))]
+fn save_basin_png(_: &BasinMap, _: Option<&[u32]>, _: &str, _: &Path) -> Result<()> {
+    Err(crate::error::Error::Numerical(
+        "PNG basin images are not compiled into this build (it was built without the `plot` \
+         cargo feature); rebuild gearwear with its default features"
+            .into(),
+    ))
+}
+
+#[cfg(feature = "plot")]
 fn raster(map: &BasinMap, global: Option<&[u32]>, title: &str) -> Result<CategoryRaster> {
     let gid = |a: usize| global.map_or(a as u32 + 1, |g| g[a]);
     let mut colors = vec![(200, 200, 200)];
@@ -181,6 +199,7 @@ fn fractions_plot(c: &Continuation) -> Result<Plot> {
             .unwrap_or_default();
         let pts: Vec<(f64, f64)> = c.values.iter().copied().zip(f).collect();
         plot = plot.line(&format!("{g}: {label}"), pts);
+        #[cfg(feature = "plot")]
         if let Some(s) = plot.series.last_mut() {
             s.color = category_color(g as usize - 1);
         }
