@@ -54,7 +54,7 @@ LAYERS = [
     ("wear/scenario_files.rs", 12, "studies"),
     ("wear/scenarios/", 12, "studies"),
     ("study", 12, "studies"),
-    ("report", 13, "writers and plots"),
+    ("report", 13, "writers"),
 ]
 
 
