@@ -84,8 +84,11 @@ pub fn run(args: Args, g: &super::Global) -> anyhow::Result<()> {
         None => None,
     };
     let config = Config::load(g.config.as_deref())?;
-    // The inputs are checked once, by the library (the model's refusal of a Fourier file, a
-    // file together with --wear-cycles).
+    // Two flags that exclude each other are refused before the file is read; the rest (the
+    // model's refusal of a Fourier file, the values) is checked once, by the library.
+    if args.stiffness.is_some() && args.wear_cycles.is_some() {
+        anyhow::bail!("--stiffness FILE and --wear-cycles N exclude each other (a file's stiffness has no wear model)")
+    }
     let stiffness = match &args.stiffness {
         Some(file) => StiffnessInput::from_file(file)?,
         None => StiffnessInput::Gear,
