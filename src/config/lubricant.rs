@@ -40,7 +40,7 @@ pub enum FrictionLaw {
     /// The mean value of ISO/TR 13989-1 (ISO/TS 6336-20's flash-temperature method).
     IsoTr13989,
     /// A local mixed-lubrication value from the local lambda
-    /// ([`super::friction::mixed_friction`]).
+    /// ([`crate::lubrication::friction::mixed_friction`]).
     Mixed,
     /// The user's `friction_coefficient`.
     Constant,
@@ -61,7 +61,7 @@ impl FrictionLaw {
 /// `[lubricant]`: the oil, its temperature and the friction law. The oil is one of (first
 /// given wins): `nu40_mm2_s` with `nu100_mm2_s`; `viscosity_grade` (a mineral oil of the
 /// built-in table, or a PAO with `base = "pao"`); `oil`, a built-in name
-/// ([`super::oil::BUILT_IN_OILS`]).
+/// ([`BUILT_IN_OILS`]).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct LubricantConfig {
@@ -85,7 +85,7 @@ pub struct LubricantConfig {
     #[serde(skip_serializing_if = "Option::is_none")]
     pub density_15c_kg_per_m3: Option<f64>,
     /// Pressure-viscosity coefficient alpha at the oil temperature, 1/GPa (default: the
-    /// correlation of [`super::oil::Oil::pressure_viscosity_per_pa`]).
+    /// correlation of [`crate::lubrication::oil::Oil::pressure_viscosity_per_pa`]).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub pressure_viscosity_per_gpa: Option<f64>,
     /// Thermal conductivity of the oil, W/(m K) (default 0.13 mineral, 0.15 PAO).

@@ -925,7 +925,7 @@ pub fn run_spec(
 }
 
 /// `gearwear wear --dynamic --blocks K` over `config`'s duty cycle: `spec.blocks` uniform
-/// blocks ([`uniform`]'s documentation); `spec.params` are the `[operating]` load's. Its
+/// blocks (the `duty::uniform` module's documentation); `spec.params` are the `[operating]` load's. Its
 /// convergence check (`--check-convergence`) and the equivalent torque are the adaptive run's
 /// only.
 pub fn run_uniform(
