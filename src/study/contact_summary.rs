@@ -11,21 +11,6 @@ use crate::stiffness::ToothWear;
 use crate::wear::{run_history, tooth_wear};
 use serde::Serialize;
 
-/// The analysis of the configured pair after `wear_cycles` (0: unworn) at `samples` mesh
-/// positions per period, at the configured torque, and its summary.
-pub fn analyse(
-    config: &Config,
-    wear_cycles: f64,
-    samples: usize,
-) -> Result<(MeshContact, ContactAnalysis, ContactSummary)> {
-    let worn = wear_states(config, &[wear_cycles])?;
-    let wr = worn[0].as_ref().map(|w| [&w[0], &w[1]]);
-    let mc = MeshContact::new(config, wr, samples)?;
-    let a = mc.analyse(mc.pair.normal_force_n)?;
-    let s = summary(&mc, &a, config, wear_cycles)?;
-    Ok((mc, a, s))
-}
-
 /// A `gearwear contact` run: the analyses of each wear state computed (the requested one, and
 /// for the plots a few on the way to it), which of them was requested, and its summary.
 pub struct ContactRun {
