@@ -169,31 +169,7 @@ impl StiffnessCurve {
     }
 }
 
-/// The channels the per-pair curve ([`StiffnessCurve::pairwise`]) provides: every per-pair
-/// model's, by name (the pair-wise and multi-DOF models read the first ten, the friction
-/// model the first sixteen, the planar model all: `fsign_j` is the regularised sign of slot
-/// `j`'s sliding velocity, [`PairPhase::friction_sign`]).
-pub const PER_PAIR_CHANNELS: &[&str] = &[
-    "kbar_back",
-    "kbar_0",
-    "ebar_0",
-    "kbar_1",
-    "ebar_1",
-    "kbar_2",
-    "ebar_2",
-    "rbar_0",
-    "rbar_1",
-    "rbar_2",
-    "farm1_0",
-    "farm1_1",
-    "farm1_2",
-    "farm2_0",
-    "farm2_1",
-    "farm2_2",
-    "fsign_0",
-    "fsign_1",
-    "fsign_2",
-];
+pub use crate::dynamics::model::pairwise::PER_PAIR_CHANNELS;
 
 /// The study pair's normalised stiffness after `cycles` wear cycles (0: unworn) from the gear
 /// physics ([`crate::stiffness::unworn`], [`crate::wear::worn`]; worn curves are normalised

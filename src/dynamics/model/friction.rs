@@ -114,24 +114,8 @@ impl<const RELIEF: bool> Model for PairwiseFriction<RELIEF> {
     const KIND: super::ModelKind = super::ModelKind::Friction;
     const NAME: &'static str = "friction";
     const SUMMARY: &'static str = "the pair-wise model with each pair's sliding friction ([dynamics] friction_coefficient), reversing at the pitch point";
-    const TABLE_CHANNELS: &'static [&'static str] = &[
-        "kbar_back",
-        "kbar_0",
-        "ebar_0",
-        "kbar_1",
-        "ebar_1",
-        "kbar_2",
-        "ebar_2",
-        "rbar_0",
-        "rbar_1",
-        "rbar_2",
-        "farm1_0",
-        "farm1_1",
-        "farm1_2",
-        "farm2_0",
-        "farm2_1",
-        "farm2_2",
-    ];
+    const TABLE_CHANNELS: &'static [&'static str] =
+        super::pairwise::PER_PAIR_CHANNELS.split_at(16).0;
     const CONST_NAMES: &'static [&'static str] = &[
         "neg_two_xi",
         "load",

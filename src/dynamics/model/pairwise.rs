@@ -75,22 +75,38 @@ pub type PairwiseModel = Pairwise<true>;
 /// same bits; this one skips three multiply-adds and three channel loads per stage.
 pub type PairwiseNoRelief = Pairwise<false>;
 
+/// The channels the per-pair curve (`crate::dynamics::curve::StiffnessCurve::pairwise`, which
+/// fills them in this order) provides. Each per-pair model's channels are a prefix: the
+/// pair-wise and multi-DOF models read the first ten, the friction model the first sixteen,
+/// the planar model all (`fsign_j` is the regularised sign of slot `j`'s sliding velocity,
+/// `crate::contact::PairPhase::friction_sign`).
+pub const PER_PAIR_CHANNELS: &[&str] = &[
+    "kbar_back",
+    "kbar_0",
+    "ebar_0",
+    "kbar_1",
+    "ebar_1",
+    "kbar_2",
+    "ebar_2",
+    "rbar_0",
+    "rbar_1",
+    "rbar_2",
+    "farm1_0",
+    "farm1_1",
+    "farm1_2",
+    "farm2_0",
+    "farm2_1",
+    "farm2_2",
+    "fsign_0",
+    "fsign_1",
+    "fsign_2",
+];
+
 impl<const RELIEF: bool> Model for Pairwise<RELIEF> {
     const KIND: super::ModelKind = super::ModelKind::Pairwise;
     const NAME: &'static str = "pairwise";
     const SUMMARY: &'static str = "each tooth pair with its own stiffness and profile deviation (wear and relief as geometry)";
-    const TABLE_CHANNELS: &'static [&'static str] = &[
-        "kbar_back",
-        "kbar_0",
-        "ebar_0",
-        "kbar_1",
-        "ebar_1",
-        "kbar_2",
-        "ebar_2",
-        "rbar_0",
-        "rbar_1",
-        "rbar_2",
-    ];
+    const TABLE_CHANNELS: &'static [&'static str] = PER_PAIR_CHANNELS.split_at(10).0;
     const CONST_NAMES: &'static [&'static str] = &[
         "neg_two_xi",
         "load",

@@ -147,27 +147,7 @@ impl Model for PlanarModel {
     const KIND: super::ModelKind = super::ModelKind::Planar;
     const NAME: &'static str = "planar";
     const SUMMARY: &'static str = "the multi-DOF model with sliding friction, the gear bodies moving along and across the line of action";
-    const TABLE_CHANNELS: &'static [&'static str] = &[
-        "kbar_back",
-        "kbar_0",
-        "ebar_0",
-        "kbar_1",
-        "ebar_1",
-        "kbar_2",
-        "ebar_2",
-        "rbar_0",
-        "rbar_1",
-        "rbar_2",
-        "farm1_0",
-        "farm1_1",
-        "farm1_2",
-        "farm2_0",
-        "farm2_1",
-        "farm2_2",
-        "fsign_0",
-        "fsign_1",
-        "fsign_2",
-    ];
+    const TABLE_CHANNELS: &'static [&'static str] = super::pairwise::PER_PAIR_CHANNELS;
     const CONST_NAMES: &'static [&'static str] = &[
         "neg_two_xi",
         "load",
